@@ -1,0 +1,123 @@
+# libdisph -- see README.md.  Targets: all (shared + static lib), check, asan,
+# bench, demo, examples, install, uninstall, clean.
+CC      ?= cc
+OPENMP  ?= 1
+PREFIX  ?= /usr/local
+LIBDIR  ?= $(PREFIX)/lib
+INCLUDEDIR ?= $(PREFIX)/include
+BUILD   ?= build
+PYTHON  ?= python3
+VENV    ?= .venv
+
+ABI     := $(shell sed -n 's/^\#define DISPH_ABI_VERSION \([0-9]*\).*/\1/p' libdisph/include/disph.h)
+VMAJ    := $(shell sed -n 's/^\#define DISPH_VERSION_MAJOR \([0-9]*\).*/\1/p' libdisph/include/disph.h)
+VMIN    := $(shell sed -n 's/^\#define DISPH_VERSION_MINOR \([0-9]*\).*/\1/p' libdisph/include/disph.h)
+VPAT    := $(shell sed -n 's/^\#define DISPH_VERSION_PATCH \([0-9]*\).*/\1/p' libdisph/include/disph.h)
+VERSION := $(VMAJ).$(VMIN).$(VPAT)
+
+WARN    := -Wall -Wextra -Wpedantic -Wshadow
+OPT     ?= -O3
+CFLAGS_BASE := -std=c99 $(OPT) -g $(WARN) -fPIC -fvisibility=hidden -fno-fast-math \
+               -ffp-contract=off -D_POSIX_C_SOURCE=200809L
+ifeq ($(OPENMP),1)
+  OMPFLAG := -fopenmp
+else
+  OMPFLAG := -Wno-unknown-pragmas
+endif
+GITHASH := $(shell git rev-parse --short HEAD 2>/dev/null || echo unknown)
+CFLAGS_ALL = $(CFLAGS_BASE) $(OMPFLAG) $(EXTRA_CFLAGS) -Ilibdisph/include \
+             -DDISPH_BUILD_FLAGS='"$(OPT) $(OMPFLAG) $(EXTRA_CFLAGS)"' -DDISPH_GIT_HASH='"$(GITHASH)"'
+LDLIBS  := -lm
+
+SRC     := $(wildcard libdisph/src/*.c)
+OBJ     := $(patsubst libdisph/src/%.c,$(BUILD)/obj/%.o,$(SRC))
+SOLIB   := $(BUILD)/libdisph.so.$(VERSION)
+SONAME  := libdisph.so.$(ABI)
+STLIB   := $(BUILD)/libdisph.a
+
+TEST_SRC  := $(wildcard tests/c/test_*.c)
+TEST_BIN  := $(patsubst tests/c/%.c,$(BUILD)/tests/%,$(TEST_SRC))
+TEST_HELP := $(filter-out $(TEST_SRC),$(wildcard tests/c/*.c))
+EX_SRC    := $(wildcard examples/c/*.c)
+EX_BIN    := $(patsubst examples/c/%.c,$(BUILD)/examples/%,$(EX_SRC))
+
+.PHONY: all lib check check-c check-exports check-python asan bench demo examples install uninstall clean report
+
+all: lib
+lib: $(SOLIB) $(BUILD)/libdisph.so $(STLIB)
+
+$(BUILD)/obj/%.o: libdisph/src/%.c libdisph/include/disph.h $(wildcard libdisph/src/*.h) | $(BUILD)/obj
+	$(CC) $(CFLAGS_ALL) -c $< -o $@
+
+$(SOLIB): $(OBJ)
+	$(CC) -shared $(OMPFLAG) $(EXTRA_CFLAGS) -Wl,-soname,$(SONAME) -o $@ $(OBJ) $(LDLIBS)
+
+$(BUILD)/libdisph.so: $(SOLIB)
+	ln -sf libdisph.so.$(VERSION) $(BUILD)/$(SONAME)
+	ln -sf libdisph.so.$(VERSION) $@
+
+$(STLIB): $(OBJ)
+	rm -f $@ && ar rcs $@ $(OBJ)
+
+$(BUILD)/obj $(BUILD)/tests $(BUILD)/examples:
+	mkdir -p $@
+
+# C unit tests link the static library (internal headers visible to them).
+$(BUILD)/tests/%: tests/c/%.c $(TEST_HELP) $(wildcard tests/c/*.h) $(STLIB) | $(BUILD)/tests
+	$(CC) $(CFLAGS_ALL) -Ilibdisph/src -Itests/c -o $@ $< $(TEST_HELP) $(STLIB) $(LDLIBS)
+
+$(BUILD)/examples/%: examples/c/%.c $(BUILD)/libdisph.so | $(BUILD)/examples
+	$(CC) $(CFLAGS_ALL) -o $@ $< -L$(BUILD) -ldisph -Wl,-rpath,'$$ORIGIN/..' $(LDLIBS)
+
+examples: $(EX_BIN)
+
+check-c: $(TEST_BIN) $(EX_BIN)
+	@set -e; for t in $(TEST_BIN); do echo "== $$t"; OMP_NUM_THREADS=2 $$t; done
+	@set -e; for e in $(EX_BIN); do echo "== $$e"; $$e > /dev/null; done
+	@echo "C tests passed"
+
+check-exports: lib
+	sh tests/check_exports.sh $(BUILD)/libdisph.so libdisph/include/disph.h
+	$(CXX) -std=c++11 -Wall -Wextra -Werror -fsyntax-only -x c++ libdisph/include/disph.h
+	$(CC) -std=c99 -Wall -Wextra -Wpedantic -Werror -fsyntax-only -x c libdisph/include/disph.h
+
+check-python: lib
+	@if [ -f python/pyproject.toml ]; then $(MAKE) --no-print-directory venv && \
+	  DISPH_LIBRARY=$(CURDIR)/$(BUILD)/libdisph.so $(VENV)/bin/python -m pytest -q tests/python; fi
+
+check: check-c check-exports check-python
+
+venv: $(VENV)/.stamp
+$(VENV)/.stamp: python/pyproject.toml
+	$(PYTHON) -m venv $(VENV)
+	$(VENV)/bin/pip install -q --upgrade pip
+	$(VENV)/bin/pip install -q -e python[test]
+	touch $@
+
+asan:
+	$(MAKE) BUILD=build-asan OPT=-O1 OPENMP=0 \
+	  EXTRA_CFLAGS="-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer" check-c
+
+bench: $(BUILD)/bench/bench_eval
+	OMP_PROC_BIND=false $(BUILD)/bench/bench_eval
+
+$(BUILD)/bench/bench_eval: bench/bench_eval.c $(STLIB)
+	mkdir -p $(BUILD)/bench
+	$(CC) $(CFLAGS_ALL) -o $@ $< $(STLIB) $(LDLIBS)
+
+demo: lib venv
+	DISPH_LIBRARY=$(CURDIR)/$(BUILD)/libdisph.so $(VENV)/bin/python examples/python/demo.py --out demo_out
+
+install: lib
+	install -d $(DESTDIR)$(LIBDIR) $(DESTDIR)$(INCLUDEDIR)
+	install -m 644 libdisph/include/disph.h $(DESTDIR)$(INCLUDEDIR)/
+	install -m 755 $(SOLIB) $(DESTDIR)$(LIBDIR)/
+	install -m 644 $(STLIB) $(DESTDIR)$(LIBDIR)/
+	ln -sf libdisph.so.$(VERSION) $(DESTDIR)$(LIBDIR)/$(SONAME)
+	ln -sf libdisph.so.$(VERSION) $(DESTDIR)$(LIBDIR)/libdisph.so
+
+uninstall:
+	rm -f $(DESTDIR)$(INCLUDEDIR)/disph.h $(DESTDIR)$(LIBDIR)/libdisph.*
+
+clean:
+	rm -rf $(BUILD) build-asan

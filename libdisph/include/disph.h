@@ -1,0 +1,333 @@
+/*
+ * disph.h -- the public interface of libdisph, and its manual.
+ *
+ * libdisph computes smoothed particle hydrodynamics (SPH) forces for gas:
+ * standard density-energy SPH (SSPH) and the density-independent SPH (DISPH)
+ * of Saitoh & Makino (2013, ApJ 768, 44), each with or without grad-h terms,
+ * with Monaghan (1997) signal-velocity artificial viscosity and an optional
+ * Balsara (1995) switch.  A kick-drift-kick leapfrog integrator is included so
+ * that a C caller can run a whole simulation.
+ *
+ * ---------------------------------------------------------------------------
+ * Conventions
+ * ---------------------------------------------------------------------------
+ * Units      : any consistent set; the library never converts.  G is not used.
+ * Precision  : double everywhere.
+ * Arrays     : caller-owned plain double arrays, one per field.  Scalars have
+ *              shape (n), vectors shape (n,3) row-major (x0 y0 z0 x1 y1 z1 ...),
+ *              which is exactly a C-contiguous numpy array.  Vectors always
+ *              have three components, also in 1D and 2D (unused components are
+ *              ignored on input and written as 0 on output).
+ * Ownership  : the library copies what it is given.  It never keeps a pointer
+ *              to a caller's array after a call returns, never modifies an
+ *              input array, and writes an output array only when the call
+ *              succeeds (on failure the output is untouched).
+ * h          : the smoothing length h has kernel support radius 2h for every
+ *              kernel (the Monaghan / Gadget-2 "2h" convention that the seeds'
+ *              DISPH constraint uses).  SWIFT's h_swift = 2h / gamma_K
+ *              (gamma_K = 1.825742 cubic, 1.936492 Wendland C2, 2.207940 C4,
+ *              2.449490 C6, all in 3D).
+ * Neighbours : the smoothing length of particle i solves
+ *                  C_D (2 h_i)^D  S_i(h_i) / w_i = N_ngb
+ *              with C_D = 2, pi, 4 pi / 3 for D = 1, 2, 3 and the
+ *              formulation's weight w: mass m (SSPH, S = rho) or internal
+ *              energy U = m u (DISPH, S = q).  For equal masses in SSPH this is
+ *              SWIFT's weighted neighbour number (48 is SWIFT's default).
+ * Box        : an axis is open or periodic.  A periodic axis spans
+ *              [BOX_MIN, BOX_MAX); every particle must lie inside it and the
+ *              minimum image is used.  Open axes ignore the box.
+ *
+ * ---------------------------------------------------------------------------
+ * How to use (plan, then execute)
+ * ---------------------------------------------------------------------------
+ *   disph_ctx *ctx = disph_ctx_create();
+ *   disph_ctx_set_param(ctx, DISPH_PARAM_DIM, 3);
+ *   disph_ctx_set_param(ctx, DISPH_PARAM_SCHEME, DISPH_SCHEME_DISPH);
+ *   disph_set_particles(ctx, n, pos, vel, mass, u, h); // copies, builds cells
+ *   disph_compute_density(ctx);                        // solves h, q / rho
+ *   disph_compute_forces(ctx);                         // acceleration, du/dt
+ *   disph_get_field(ctx, DISPH_FIELD_ACC, acc);        // (n,3) out
+ *   disph_get_field(ctx, DISPH_FIELD_DUDT, dudt);      // (n) out
+ *   disph_ctx_free(ctx);
+ * Once disph_set_particles() has succeeded, the compute calls can fail only
+ * on a smoothing length that does not converge or an invalid call order.
+ *
+ * ---------------------------------------------------------------------------
+ * Thread safety
+ * ---------------------------------------------------------------------------
+ * Distinct contexts may be used concurrently from different threads; one
+ * context must not be used by two threads at once.  Functions that take no
+ * context are thread-safe.  The compute functions are internally parallel with
+ * OpenMP; the thread count is DISPH_PARAM_NUM_THREADS (0 = the OpenMP
+ * default).  All loops gather (each particle sums over its own neighbours in
+ * a fixed order), so every result is bitwise identical for any thread count.
+ *
+ * ---------------------------------------------------------------------------
+ * Extensibility (why the interface looks like this)
+ * ---------------------------------------------------------------------------
+ * Parameters and per-particle fields are addressed by numbered enums that are
+ * append-only and never renumbered, so formulations, EOS data or evolved
+ * quantities added later are new enum values, not new signatures.  The active
+ * list (disph_set_active) restricts computation to a subset while every
+ * particle is still read as a neighbour: that is how individual time steps
+ * and caller-supplied read-only ghost particles (MPI) fit.
+ */
+#ifndef DISPH_H
+#define DISPH_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#define DISPH_VERSION_MAJOR 0
+#define DISPH_VERSION_MINOR 1
+#define DISPH_VERSION_PATCH 0
+#define DISPH_VERSION_NUMBER \
+  (DISPH_VERSION_MAJOR * 10000 + DISPH_VERSION_MINOR * 100 + DISPH_VERSION_PATCH)
+/* Incremented whenever a binary-incompatible change is made; it is the soname. */
+#define DISPH_ABI_VERSION 1
+
+#if defined(_WIN32)
+#define DISPH_API __declspec(dllexport)
+#elif defined(__GNUC__) && __GNUC__ >= 4
+#define DISPH_API __attribute__((visibility("default")))
+#else
+#define DISPH_API
+#endif
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* DISPH_CDEF_BEGIN */
+
+/* ---- Return codes (values pinned) ---------------------------------------- */
+enum disph_status {
+  DISPH_OK = 0,
+  DISPH_ERR_INVALID_ARG = 1,   /* NULL pointer, n = 0, NaN/inf, m/h/u <= 0, outside box */
+  DISPH_ERR_NOMEM = 2,         /* allocation failed                                   */
+  DISPH_ERR_NOT_CONVERGED = 3, /* smoothing-length iteration failed for a particle     */
+  DISPH_ERR_STATE = 4,         /* call order: e.g. forces before density              */
+  DISPH_ERR_PARAM = 5,         /* unknown parameter id or value out of range          */
+  DISPH_ERR_UNSUPPORTED = 6,   /* valid request this build/version does not provide    */
+  DISPH_ERR_NONPHYSICAL = 7    /* evolution produced u <= 0, NaN, or similar           */
+};
+
+/* ---- Formulations (DISPH_PARAM_SCHEME) ---------------------------------- */
+enum disph_scheme {
+  DISPH_SCHEME_SSPH = 0,  /* standard density-energy SPH                          */
+  DISPH_SCHEME_DISPH = 1  /* Saitoh & Makino (2013) DISPH, zeta = 1, y = q = P/(g-1) */
+};
+
+/* ---- Kernels (DISPH_PARAM_KERNEL); support radius 2h for each ---------- */
+enum disph_kernel {
+  DISPH_KERNEL_CUBIC = 0,       /* M4 cubic spline                 */
+  DISPH_KERNEL_WENDLAND_C2 = 1,
+  DISPH_KERNEL_WENDLAND_C4 = 2,
+  DISPH_KERNEL_WENDLAND_C6 = 3
+};
+
+/* ---- Parameters (append-only numbering; 1000+ is experimental) ---------- */
+/* Every parameter is a double; integer-valued ones must be whole numbers.   */
+enum disph_param {
+  DISPH_PARAM_DIM = 1,          /* 1, 2 or 3                       default 3     */
+  DISPH_PARAM_SCHEME = 2,       /* enum disph_scheme               default DISPH */
+  DISPH_PARAM_GRADH = 3,        /* 0 or 1: grad-h terms            default 1     */
+  DISPH_PARAM_KERNEL = 4,       /* enum disph_kernel               default CUBIC */
+  DISPH_PARAM_NGB = 5,          /* target N_ngb; 0 = per kernel and D default 0 */
+  DISPH_PARAM_GAMMA = 6,        /* adiabatic index, (1, 10]        default 5/3   */
+  DISPH_PARAM_AV_ALPHA = 7,     /* viscosity alpha; 0 switches AV off  default 1 */
+  DISPH_PARAM_AV_BETA = 8,      /* v_sig = c_i + c_j - beta w_ij   default 3     */
+  DISPH_PARAM_AV_BALSARA = 9,   /* 0 or 1: Balsara switch (D >= 2) default 0     */
+  DISPH_PARAM_H_TOL = 10,       /* relative tolerance of h solve   default 1e-8  */
+  DISPH_PARAM_H_MAX_ITER = 11,  /* iterations before NOT_CONVERGED default 100   */
+  DISPH_PARAM_CFL = 12,         /* dt_i = CFL 2h_i / vsig_i        default 0.3   */
+  DISPH_PARAM_C_FORCE = 13,     /* dt <= C_FORCE sqrt(2h / |a|)    default 0.25  */
+  DISPH_PARAM_NUM_THREADS = 14, /* OpenMP threads, 0 = default     default 0     */
+  DISPH_PARAM_BOX_MIN_X = 15,   /* periodic box lower corner       default 0     */
+  DISPH_PARAM_BOX_MIN_Y = 16,
+  DISPH_PARAM_BOX_MIN_Z = 17,
+  DISPH_PARAM_BOX_MAX_X = 18,   /* periodic box upper corner       default 1     */
+  DISPH_PARAM_BOX_MAX_Y = 19,
+  DISPH_PARAM_BOX_MAX_Z = 20,
+  DISPH_PARAM_PERIODIC_X = 21,  /* 0 open, 1 periodic              default 0     */
+  DISPH_PARAM_PERIODIC_Y = 22,
+  DISPH_PARAM_PERIODIC_Z = 23,
+  DISPH_PARAM_EXT_ACC_X = 24,   /* constant external acceleration  default 0     */
+  DISPH_PARAM_EXT_ACC_Y = 25,
+  DISPH_PARAM_EXT_ACC_Z = 26,
+  DISPH_PARAM_C_ENERGY = 27,    /* dt <= C_ENERGY u / |du/dt| (du/dt < 0) def 0.3 */
+  DISPH_PARAM_U_FLOOR = 28      /* u floor in the integrator, 0 = none  default 0 */
+};
+
+/* ---- Per-particle fields (append-only numbering) ------------------------ */
+/* "in" fields are given with disph_set_particles() or disph_set_field();   */
+/* "out" fields are read with disph_get_field() after the pass that makes   */
+/* them.  Shapes: V = (n,3), S = (n).                                       */
+enum disph_field {
+  DISPH_FIELD_POS = 0,      /* V in/out  position (evolved by disph_step)      */
+  DISPH_FIELD_VEL = 1,      /* V in/out  velocity                              */
+  DISPH_FIELD_MASS = 2,     /* S in      mass > 0                              */
+  DISPH_FIELD_U = 3,        /* S in/out  specific internal energy > 0          */
+  DISPH_FIELD_H = 4,        /* S in/out  smoothing length (guess in, solved out) */
+  DISPH_FIELD_ACC = 5,      /* V out     hydrodynamic (+ external) acceleration */
+  DISPH_FIELD_DUDT = 6,     /* S out     du/dt                                 */
+  DISPH_FIELD_RHO = 7,      /* S out     density used: SSPH sum m W; DISPH q/u */
+  DISPH_FIELD_Q = 8,        /* S out     energy density: DISPH sum U W; SSPH rho u */
+  DISPH_FIELD_P = 9,        /* S out     pressure                              */
+  DISPH_FIELD_CS = 10,      /* S out     sound speed                           */
+  DISPH_FIELD_GRADH = 11,   /* S out     grad-h factor f_i (1 without grad-h)  */
+  DISPH_FIELD_NNGB = 12,    /* S out     particles (self included) within 2h_i */
+  DISPH_FIELD_VSIG = 13,    /* S out     max signal velocity over neighbours   */
+  DISPH_FIELD_DT = 14,      /* S out     Courant time step CFL 2h_i / vsig_i   */
+  DISPH_FIELD_BALSARA = 15, /* S out     Balsara factor (1 when switch is off) */
+  DISPH_FIELD_DIVV = 16,    /* S out     SPH velocity divergence               */
+  DISPH_FIELD_CURLV = 17,   /* S out     |SPH velocity curl|                   */
+  DISPH_FIELD_FLAGS = 18    /* int32 in  bit 0 (DISPH_FLAG_FIXED): wall particle */
+};
+
+enum disph_flag {
+  DISPH_FLAG_FIXED = 1  /* neither moves nor changes u; still a neighbour       */
+};
+
+/* ---- Run statistics (disph_get_stat) ------------------------------------ */
+enum disph_stat {
+  DISPH_STAT_TIME = 0,        /* simulated time advanced by disph_step          */
+  DISPH_STAT_STEPS = 1,       /* steps taken by disph_step                      */
+  DISPH_STAT_LIB_SECONDS = 2, /* wall seconds spent inside compute/step calls   */
+  DISPH_STAT_EKIN = 3,        /* sum 1/2 m v^2 of the current state             */
+  DISPH_STAT_ETHERM = 4,      /* sum m u                                        */
+  DISPH_STAT_MOM_X = 5,       /* sum m v                                        */
+  DISPH_STAT_MOM_Y = 6,
+  DISPH_STAT_MOM_Z = 7,
+  DISPH_STAT_MASS = 8,        /* sum m                                          */
+  DISPH_STAT_LAST_DT = 9,     /* time step of the last disph_step               */
+  DISPH_STAT_N = 10,          /* number of particles                            */
+  DISPH_STAT_H_ITER_MAX = 11, /* most h iterations any particle needed (last pass) */
+  DISPH_STAT_EPOT_EXT = 12,   /* - sum m g.x (potential of the external field)  */
+  DISPH_STAT_U_CLIPS = 13     /* kicks whose u decrease was clipped (see disph_step) */
+};
+
+typedef struct disph_ctx disph_ctx;
+
+/* ---- Versions ----------------------------------------------------------- */
+/** disph_version_number() : DISPH_VERSION_NUMBER of the library actually loaded.  Since 0.1 */
+DISPH_API unsigned disph_version_number(void);
+/** disph_version_string() : "MAJOR.MINOR.PATCH", static storage.  Since 0.1 */
+DISPH_API const char *disph_version_string(void);
+/** disph_abi_version() : DISPH_ABI_VERSION of the library loaded; compare it
+ *  with the macro your code was compiled against.  Since 0.1 */
+DISPH_API int disph_abi_version(void);
+/** disph_build_info() : compiler, flags and OpenMP state of this build,
+ *  static storage.  Since 0.1 */
+DISPH_API const char *disph_build_info(void);
+
+/* ---- Status ------------------------------------------------------------- */
+/** disph_status_string() : generic text for a return code ("unknown status"
+ *  for others), static storage.  Since 0.1 */
+DISPH_API const char *disph_status_string(int code);
+/** disph_ctx_last_error() : the message of the last failed call on ctx, naming
+ *  the offending particle index or parameter; "" after a success.  Valid until
+ *  the next call on ctx.  Since 0.1 */
+DISPH_API const char *disph_ctx_last_error(const disph_ctx *ctx);
+
+/* ---- Context ------------------------------------------------------------ */
+/** disph_ctx_create() : a new context with default parameters, or NULL if out
+ *  of memory.  Since 0.1 */
+DISPH_API disph_ctx *disph_ctx_create(void);
+/** disph_ctx_free() : releases ctx and everything it holds.  NULL is a no-op.
+ *  Since 0.1 */
+DISPH_API void disph_ctx_free(disph_ctx *ctx);
+
+/* ---- Parameters --------------------------------------------------------- */
+/** disph_ctx_set_param() : set parameter `param` (enum disph_param).
+ *  Returns DISPH_ERR_PARAM for an unknown id or a value outside
+ *  disph_param_bounds() (or not whole for an integer parameter); the old value
+ *  is kept.  Changing a parameter invalidates computed fields (DISPH_ERR_STATE
+ *  until the density is computed again); changing DIM, the box or periodicity
+ *  requires disph_set_particles() again.  Since 0.1 */
+DISPH_API int disph_ctx_set_param(disph_ctx *ctx, int param, double value);
+/** disph_ctx_get_param() : current value into *value.  Since 0.1 */
+DISPH_API int disph_ctx_get_param(const disph_ctx *ctx, int param, double *value);
+/** disph_param_bounds() : closed range [*lo, *hi] of valid values and whether
+ *  the parameter is integer-valued (*is_integer may be NULL).  Since 0.1 */
+DISPH_API int disph_param_bounds(int param, double *lo, double *hi, int *is_integer);
+/** disph_param_name() : "gamma", "av_alpha", ...; NULL for an unknown id.
+ *  Since 0.1 */
+DISPH_API const char *disph_param_name(int param);
+/** disph_param_default() : the default value into *value.  Since 0.1 */
+DISPH_API int disph_param_default(int param, double *value);
+/** disph_scheme_name(), disph_kernel_name(), disph_field_name() : short
+ *  lowercase names ("disph", "wendland_c4", "acc"); NULL if unknown.  Since 0.1 */
+DISPH_API const char *disph_scheme_name(int scheme);
+DISPH_API const char *disph_kernel_name(int kernel);
+DISPH_API const char *disph_field_name(int field);
+/** disph_field_components() : 3 for vector fields, 1 for scalars, 0 if the
+ *  field is unknown.  Since 0.1 */
+DISPH_API int disph_field_components(int field);
+
+/* ---- Particles (the plan) ----------------------------------------------- */
+/** disph_set_particles() : copy n particles into ctx and build the linked
+ *  cells for their positions.
+ *    pos  (n,3)  positions; on periodic axes inside [BOX_MIN, BOX_MAX)
+ *    vel  (n,3)  velocities, or NULL for all zero
+ *    mass (n)    masses > 0
+ *    u    (n)    specific internal energies > 0
+ *    h    (n)    smoothing lengths > 0, the starting guess for the h solve
+ *  Every value must be finite.  Returns DISPH_ERR_INVALID_ARG naming the first
+ *  offending particle and field; ctx then keeps its previous particles.
+ *  Flags are reset to 0 and the active list to "all".  Since 0.1 */
+DISPH_API int disph_set_particles(disph_ctx *ctx, size_t n, const double *pos,
+                                  const double *vel, const double *mass,
+                                  const double *u, const double *h);
+/** disph_set_field() : overwrite one per-particle double field (n values, or
+ *  (n,3) for vectors) for the particles already set.  Accepts POS (rebuilds
+ *  the cells), VEL, MASS, U, H, and the density-pass outputs RHO, Q, P, CS,
+ *  GRADH, BALSARA for particles outside the active list (read-only ghosts or
+ *  inactive particles whose density the caller keeps).  Same checks as
+ *  disph_set_particles().  Since 0.1 */
+DISPH_API int disph_set_field(disph_ctx *ctx, int field, size_t n, const double *data);
+/** disph_set_field_i32() : an int32 field (DISPH_FIELD_FLAGS).  Since 0.1 */
+DISPH_API int disph_set_field_i32(disph_ctx *ctx, int field, size_t n, const int32_t *data);
+/** disph_set_active() : compute only for the nactive particles listed (indices
+ *  into the caller's order, each < n, no duplicates); all particles remain
+ *  neighbours.  nactive = 0 (idx may be NULL) means all.  Since 0.1 */
+DISPH_API int disph_set_active(disph_ctx *ctx, size_t nactive, const size_t *idx);
+
+/* ---- Compute (the execute) ---------------------------------------------- */
+/** disph_compute_density() : for every active particle, solve the smoothing
+ *  length (Newton-Raphson with a bisection fallback to DISPH_PARAM_H_TOL) and
+ *  compute rho, q, P, c_s, the grad-h factor, neighbour count and (with the
+ *  Balsara switch) div v, curl v.  DISPH_ERR_NOT_CONVERGED names the particle;
+ *  fields are then left as they were.  Since 0.1 */
+DISPH_API int disph_compute_density(disph_ctx *ctx);
+/** disph_compute_forces() : acceleration, du/dt, signal velocity and Courant
+ *  step of every active particle, from the last density pass (DISPH_ERR_STATE
+ *  if there is none for the current particles and parameters).  Since 0.1 */
+DISPH_API int disph_compute_forces(disph_ctx *ctx);
+/** disph_get_field() : copy a field into out (n values, or (n,3)), in the
+ *  caller's order.  Output fields not yet computed give DISPH_ERR_STATE.  With
+ *  an active list, only the active entries of out are written.  Since 0.1 */
+DISPH_API int disph_get_field(const disph_ctx *ctx, int field, size_t n, double *out);
+
+/* ---- Time integration --------------------------------------------------- */
+/** disph_step() : one kick-drift-kick leapfrog step of all non-fixed particles
+ *  with a global time step
+ *      dt = min(dt_max, min_i CFL 2h_i/vsig_i, C_FORCE sqrt(2h_i/|a_i|),
+ *               C_ENERGY u_i/|du_i/dt| where du_i/dt < 0).
+ *  Computes density and forces first if they are not current.  The time step
+ *  taken goes to *dt_taken (may be NULL).  u stays positive: the C_ENERGY
+ *  limit bounds the decrease per step, and a kick never lowers u below
+ *  max(U_FLOOR, u/2) (such clipped kicks are counted in DISPH_STAT_U_CLIPS).
+ *  A NaN or infinite result is DISPH_ERR_NONPHYSICAL naming the particle.
+ *  On failure the state is that before the step.  Since 0.1 */
+DISPH_API int disph_step(disph_ctx *ctx, double dt_max, double *dt_taken);
+/** disph_get_stat() : a run statistic (enum disph_stat) into *value.  Since 0.1 */
+DISPH_API int disph_get_stat(const disph_ctx *ctx, int stat, double *value);
+
+/* DISPH_CDEF_END */
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* DISPH_H */

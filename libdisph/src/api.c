@@ -1,0 +1,247 @@
+/* api.c -- the compute calls, the leapfrog integrator and run statistics. */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "disph_internal.h"
+
+static int check_ready(disph_ctx *ctx) {
+  if (!ctx) return DISPH_ERR_INVALID_ARG;
+  if (ctx->n == 0)
+    return disph_ctx_seterr(ctx, DISPH_ERR_STATE, "no particles: call disph_set_particles first");
+  if (disph_ctx_ipar(ctx, DISPH_PARAM_DIM) != ctx->dim)
+    return disph_ctx_seterr(ctx, DISPH_ERR_STATE,
+                            "dim changed since disph_set_particles: set the particles again");
+  for (int d = 0; d < ctx->dim; d++) {
+    const int per = disph_ctx_ipar(ctx, DISPH_PARAM_PERIODIC_X + d);
+    const double lo = ctx->param[DISPH_PARAM_BOX_MIN_X + d];
+    const double len = ctx->param[DISPH_PARAM_BOX_MAX_X + d] - lo;
+    if (per != ctx->periodic[d] || (per && (lo != ctx->box_lo[d] || len != ctx->box_len[d])))
+      return disph_ctx_seterr(ctx, DISPH_ERR_STATE,
+                              "box or periodicity changed since disph_set_particles: set the "
+                              "particles again");
+  }
+  if (!disph_scheme_get(disph_ctx_ipar(ctx, DISPH_PARAM_SCHEME)))
+    return disph_ctx_seterr(ctx, DISPH_ERR_PARAM, "unknown scheme");
+  return DISPH_OK;
+}
+
+DISPH_API int disph_compute_density(disph_ctx *ctx) {
+  int rc = check_ready(ctx);
+  if (rc) return rc;
+  const double t0 = disph_wall_seconds();
+  rc = disph_density_run(ctx);
+  ctx->lib_seconds += disph_wall_seconds() - t0;
+  if (rc) return rc;
+  ctx->have_density = 1;
+  ctx->have_forces = 0;
+  disph_ctx_clear_error(ctx);
+  return DISPH_OK;
+}
+
+DISPH_API int disph_compute_forces(disph_ctx *ctx) {
+  int rc = check_ready(ctx);
+  if (rc) return rc;
+  if (!ctx->have_density)
+    return disph_ctx_seterr(ctx, DISPH_ERR_STATE,
+                            "no density for the current particles and parameters: call "
+                            "disph_compute_density first");
+  const double t0 = disph_wall_seconds();
+  rc = disph_forces_run(ctx);
+  ctx->lib_seconds += disph_wall_seconds() - t0;
+  if (rc) return rc;
+  ctx->have_forces = 1;
+  disph_ctx_clear_error(ctx);
+  return DISPH_OK;
+}
+
+/* u + dudt dt, never below max(u_floor, u / 2). */
+static inline double kick_u(double u, double dudt, double dt, double floor_, long *clips) {
+  double un = u + dudt * dt;
+  double lim = 0.5 * u > floor_ ? 0.5 * u : floor_;
+  if (un < lim) {
+    un = lim;
+    (*clips)++;
+  }
+  return un;
+}
+
+static double wrap(double x, double lo, double len) {
+  if (x >= lo && x < lo + len) return x;
+  double y = lo + fmod(x - lo, len);
+  if (y < lo) y += len;
+  if (y >= lo + len) y -= len;
+  if (y < lo) y = lo; /* rounding */
+  return y;
+}
+
+DISPH_API int disph_step(disph_ctx *ctx, double dt_max, double *dt_taken) {
+  int rc = check_ready(ctx);
+  if (rc) return rc;
+  if (!(dt_max > 0))
+    return disph_ctx_seterr(ctx, DISPH_ERR_INVALID_ARG, "dt_max = %g must be > 0", dt_max);
+  if (ctx->nactive)
+    return disph_ctx_seterr(ctx, DISPH_ERR_STATE,
+                            "disph_step uses a global time step: clear the active list first");
+  const double t0 = disph_wall_seconds();
+  if (!ctx->have_forces) {
+    if (!ctx->have_density && (rc = disph_density_run(ctx))) goto out;
+    ctx->have_density = 1;
+    if ((rc = disph_forces_run(ctx))) goto out;
+    ctx->have_forces = 1;
+  }
+  const size_t n = ctx->n;
+  const int dim = ctx->dim;
+  const double cf = ctx->param[DISPH_PARAM_C_FORCE], ce = ctx->param[DISPH_PARAM_C_ENERGY];
+  const double ufl = ctx->param[DISPH_PARAM_U_FLOOR];
+  double dt = dt_max;
+  for (size_t k = 0; k < n; k++) {
+    if (ctx->flags[k] & DISPH_FLAG_FIXED) continue;
+    double d = ctx->dt[k];
+    const double *a = ctx->acc + 3 * k;
+    const double amag = sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]);
+    if (amag > 0) {
+      const double da = cf * sqrt(2.0 * ctx->h[k] / amag);
+      if (da < d) d = da;
+    }
+    if (ctx->dudt[k] < 0) {
+      const double de = ce * ctx->u[k] / -ctx->dudt[k];
+      if (de < d) d = de;
+    }
+    if (d < dt) dt = d;
+  }
+  if (!(dt > 0) || !isfinite(dt)) {
+    rc = disph_ctx_seterr(ctx, DISPH_ERR_NONPHYSICAL, "time step %g is not positive", dt);
+    goto out;
+  }
+  /* Keep the state in the caller's order so a failure can restore it. */
+  double *bk = malloc(8 * n * sizeof *bk);
+  double *vhalf = malloc(3 * n * sizeof *vhalf), *uhalf = malloc(n * sizeof *uhalf);
+  if (!bk || !vhalf || !uhalf) {
+    free(bk), free(vhalf), free(uhalf);
+    rc = disph_ctx_seterr(ctx, DISPH_ERR_NOMEM, "out of memory in disph_step");
+    goto out;
+  }
+  for (size_t k = 0; k < n; k++) {
+    const size_t i = (size_t)ctx->order[k];
+    for (int d = 0; d < 3; d++) bk[8 * i + d] = ctx->pos[3 * k + d], bk[8 * i + 3 + d] = ctx->vel[3 * k + d];
+    bk[8 * i + 6] = ctx->u[k];
+    bk[8 * i + 7] = ctx->h[k];
+  }
+  long clips = ctx->u_clips;
+  const double hdt = 0.5 * dt;
+  for (size_t k = 0; k < n; k++) {
+    double *x = ctx->pos + 3 * k, *v = ctx->vel + 3 * k;
+    const double *a = ctx->acc + 3 * k;
+    if (ctx->flags[k] & DISPH_FLAG_FIXED) {
+      for (int d = 0; d < 3; d++) vhalf[3 * k + d] = v[d];
+      uhalf[k] = ctx->u[k];
+      continue;
+    }
+    for (int d = 0; d < dim; d++) {
+      vhalf[3 * k + d] = v[d] + a[d] * hdt;
+      x[d] += vhalf[3 * k + d] * dt;
+      if (ctx->periodic[d]) x[d] = wrap(x[d], ctx->box_lo[d], ctx->box_len[d]);
+      v[d] += a[d] * dt; /* predicted velocity for the force evaluation */
+    }
+    uhalf[k] = kick_u(ctx->u[k], ctx->dudt[k], hdt, ufl, &clips);
+    ctx->u[k] = kick_u(ctx->u[k], ctx->dudt[k], dt, ufl, &clips); /* predicted */
+  }
+  /* vhalf/uhalf follow the particles through the re-sort: store them in the
+   * caller's order. */
+  double *vh = malloc(4 * n * sizeof *vh);
+  if (!vh) {
+    rc = disph_ctx_seterr(ctx, DISPH_ERR_NOMEM, "out of memory in disph_step");
+  } else {
+    for (size_t k = 0; k < n; k++) {
+      const size_t i = (size_t)ctx->order[k];
+      for (int d = 0; d < 3; d++) vh[4 * i + d] = vhalf[3 * k + d];
+      vh[4 * i + 3] = uhalf[k];
+    }
+    rc = disph_cells_build(ctx);
+    if (!rc) rc = disph_density_run(ctx);
+    if (!rc) rc = disph_forces_run(ctx);
+  }
+  if (!rc) {
+    for (size_t k = 0; k < n; k++) {
+      const size_t i = (size_t)ctx->order[k];
+      if (ctx->flags[k] & DISPH_FLAG_FIXED) continue;
+      double *v = ctx->vel + 3 * k;
+      const double *a = ctx->acc + 3 * k;
+      for (int d = 0; d < dim; d++) v[d] = vh[4 * i + d] + a[d] * hdt;
+      ctx->u[k] = kick_u(vh[4 * i + 3], ctx->dudt[k], hdt, ufl, &clips);
+      if (!isfinite(ctx->u[k]) || !isfinite(v[0]) || !isfinite(v[1]) || !isfinite(v[2])) {
+        rc = disph_ctx_seterr(ctx, DISPH_ERR_NONPHYSICAL,
+                              "particle %zu has a non-finite velocity or energy after the step", i);
+        break;
+      }
+    }
+  }
+  if (rc) { /* restore the state before the step */
+    for (size_t k = 0; k < n; k++) {
+      const size_t i = (size_t)ctx->order[k];
+      for (int d = 0; d < 3; d++) ctx->pos[3 * k + d] = bk[8 * i + d], ctx->vel[3 * k + d] = bk[8 * i + 3 + d];
+      ctx->u[k] = bk[8 * i + 6];
+      ctx->h[k] = bk[8 * i + 7];
+    }
+    char msg[DISPH_ERRLEN];
+    memcpy(msg, ctx->err, sizeof msg);
+    disph_cells_build(ctx); /* same positions as before: cannot need more memory than then */
+    memcpy(ctx->err, msg, sizeof msg);
+    ctx->have_density = ctx->have_forces = 0;
+  } else {
+    ctx->u_clips = clips;
+    ctx->time += dt;
+    ctx->steps++;
+    ctx->last_dt = dt;
+    if (dt_taken) *dt_taken = dt;
+    ctx->have_density = ctx->have_forces = 1;
+  }
+  free(bk), free(vhalf), free(uhalf), free(vh);
+out:
+  ctx->lib_seconds += disph_wall_seconds() - t0;
+  if (!rc) disph_ctx_clear_error(ctx);
+  return rc;
+}
+
+DISPH_API int disph_get_stat(const disph_ctx *ctx, int stat, double *value) {
+  if (!ctx || !value) return DISPH_ERR_INVALID_ARG;
+  double s = 0, m3[3] = {0, 0, 0};
+  const size_t n = ctx->n;
+  switch (stat) {
+  case DISPH_STAT_TIME: *value = ctx->time; return DISPH_OK;
+  case DISPH_STAT_STEPS: *value = (double)ctx->steps; return DISPH_OK;
+  case DISPH_STAT_LIB_SECONDS: *value = ctx->lib_seconds; return DISPH_OK;
+  case DISPH_STAT_LAST_DT: *value = ctx->last_dt; return DISPH_OK;
+  case DISPH_STAT_N: *value = (double)n; return DISPH_OK;
+  case DISPH_STAT_H_ITER_MAX: *value = ctx->h_iter_max; return DISPH_OK;
+  case DISPH_STAT_U_CLIPS: *value = (double)ctx->u_clips; return DISPH_OK;
+  case DISPH_STAT_EKIN:
+    for (size_t k = 0; k < n; k++) {
+      const double *v = ctx->vel + 3 * k;
+      s += 0.5 * ctx->mass[k] * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+    }
+    break;
+  case DISPH_STAT_ETHERM:
+    for (size_t k = 0; k < n; k++) s += ctx->mass[k] * ctx->u[k];
+    break;
+  case DISPH_STAT_MASS:
+    for (size_t k = 0; k < n; k++) s += ctx->mass[k];
+    break;
+  case DISPH_STAT_MOM_X:
+  case DISPH_STAT_MOM_Y:
+  case DISPH_STAT_MOM_Z:
+    for (size_t k = 0; k < n; k++)
+      for (int d = 0; d < 3; d++) m3[d] += ctx->mass[k] * ctx->vel[3 * k + d];
+    s = m3[stat - DISPH_STAT_MOM_X];
+    break;
+  case DISPH_STAT_EPOT_EXT:
+    for (size_t k = 0; k < n; k++)
+      for (int d = 0; d < 3; d++)
+        s -= ctx->mass[k] * ctx->param[DISPH_PARAM_EXT_ACC_X + d] * ctx->pos[3 * k + d];
+    break;
+  default: return DISPH_ERR_INVALID_ARG;
+  }
+  *value = s;
+  return DISPH_OK;
+}

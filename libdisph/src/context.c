@@ -1,0 +1,223 @@
+/* context.c -- context lifetime, parameters, status strings, versions. */
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "disph_internal.h"
+
+typedef struct param_def {
+  const char *name;
+  double def, lo, hi;
+  int is_int;
+} param_def;
+
+/* Index = parameter id; entry 0 unused. */
+static const param_def PARAMS[DISPH_NPARAM] = {
+    {NULL, 0, 0, 0, 0},
+    {"dim", 3, 1, 3, 1},
+    {"scheme", DISPH_SCHEME_DISPH, 0, 1, 1},
+    {"gradh", 1, 0, 1, 1},
+    {"kernel", DISPH_KERNEL_CUBIC, 0, 3, 1},
+    {"ngb", 0, 0, 1e4, 0},
+    {"gamma", 5.0 / 3.0, 1.0 + 1e-12, 10, 0},
+    {"av_alpha", 1, 0, 10, 0},
+    {"av_beta", 3, 0, 10, 0},
+    {"av_balsara", 0, 0, 1, 1},
+    {"h_tol", 1e-8, 1e-14, 0.1, 0},
+    {"h_max_iter", 100, 1, 10000, 1},
+    {"cfl", 0.3, 1e-6, 1, 0},
+    {"c_force", 0.25, 1e-6, 10, 0},
+    {"num_threads", 0, 0, 1024, 1},
+    {"box_min_x", 0, -1e300, 1e300, 0},
+    {"box_min_y", 0, -1e300, 1e300, 0},
+    {"box_min_z", 0, -1e300, 1e300, 0},
+    {"box_max_x", 1, -1e300, 1e300, 0},
+    {"box_max_y", 1, -1e300, 1e300, 0},
+    {"box_max_z", 1, -1e300, 1e300, 0},
+    {"periodic_x", 0, 0, 1, 1},
+    {"periodic_y", 0, 0, 1, 1},
+    {"periodic_z", 0, 0, 1, 1},
+    {"ext_acc_x", 0, -1e300, 1e300, 0},
+    {"ext_acc_y", 0, -1e300, 1e300, 0},
+    {"ext_acc_z", 0, -1e300, 1e300, 0},
+    {"c_energy", 0.3, 1e-6, 10, 0},
+    {"u_floor", 0, 0, 1e300, 0},
+};
+
+static int param_valid(int p) { return p >= 1 && p < DISPH_NPARAM; }
+
+int disph_ctx_seterr(disph_ctx *ctx, int code, const char *fmt, ...) {
+  if (ctx) {
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(ctx->err, DISPH_ERRLEN, fmt, ap);
+    va_end(ap);
+  }
+  return code;
+}
+
+void disph_ctx_clear_error(disph_ctx *ctx) { ctx->err[0] = '\0'; }
+
+int disph_ctx_ipar(const disph_ctx *ctx, int p) { return (int)ctx->param[p]; }
+
+double disph_ctx_ngb(const disph_ctx *ctx) {
+  double v = ctx->param[DISPH_PARAM_NGB];
+  if (v > 0) return v;
+  return disph_kernel_default_ngb(disph_ctx_ipar(ctx, DISPH_PARAM_KERNEL),
+                                  disph_ctx_ipar(ctx, DISPH_PARAM_DIM));
+}
+
+double disph_wall_seconds(void) {
+  struct timespec ts;
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+DISPH_API disph_ctx *disph_ctx_create(void) {
+  disph_ctx *ctx = calloc(1, sizeof *ctx);
+  if (!ctx) return NULL;
+  for (int p = 1; p < DISPH_NPARAM; p++) ctx->param[p] = PARAMS[p].def;
+  return ctx;
+}
+
+void disph_ctx_free_state(disph_ctx *ctx) {
+  void *arrays[] = {ctx->order, ctx->rank, ctx->pos, ctx->vel, ctx->mass, ctx->u,
+                    ctx->h, ctx->flags, ctx->active, ctx->S, ctx->rho, ctx->P,
+                    ctx->cs, ctx->f, ctx->nngb, ctx->divv, ctx->curlv, ctx->balsara,
+                    ctx->acc, ctx->dudt, ctx->vsig, ctx->dt};
+  for (size_t i = 0; i < sizeof arrays / sizeof arrays[0]; i++) free(arrays[i]);
+  disph_cells_free(&ctx->tree);
+}
+
+DISPH_API void disph_ctx_free(disph_ctx *ctx) {
+  if (!ctx) return;
+  disph_ctx_free_state(ctx);
+  free(ctx);
+}
+
+DISPH_API const char *disph_ctx_last_error(const disph_ctx *ctx) {
+  return ctx ? ctx->err : "ctx is NULL";
+}
+
+DISPH_API int disph_ctx_set_param(disph_ctx *ctx, int param, double value) {
+  if (!ctx) return DISPH_ERR_INVALID_ARG;
+  if (!param_valid(param))
+    return disph_ctx_seterr(ctx, DISPH_ERR_PARAM, "unknown parameter id %d", param);
+  const param_def *d = &PARAMS[param];
+  if (!(value >= d->lo && value <= d->hi))
+    return disph_ctx_seterr(ctx, DISPH_ERR_PARAM, "parameter %s = %g is outside [%g, %g]",
+                            d->name, value, d->lo, d->hi);
+  if (d->is_int && value != floor(value))
+    return disph_ctx_seterr(ctx, DISPH_ERR_PARAM, "parameter %s = %g must be a whole number",
+                            d->name, value);
+  if (ctx->param[param] != value) {
+    ctx->param[param] = value;
+    if (param != DISPH_PARAM_NUM_THREADS && param != DISPH_PARAM_CFL &&
+        param != DISPH_PARAM_C_FORCE && param != DISPH_PARAM_C_ENERGY &&
+        param != DISPH_PARAM_U_FLOOR) {
+      ctx->have_density = 0;
+      ctx->have_forces = 0;
+    }
+  }
+  disph_ctx_clear_error(ctx);
+  return DISPH_OK;
+}
+
+DISPH_API int disph_ctx_get_param(const disph_ctx *ctx, int param, double *value) {
+  if (!ctx || !value) return DISPH_ERR_INVALID_ARG;
+  if (!param_valid(param)) return DISPH_ERR_PARAM;
+  *value = ctx->param[param];
+  return DISPH_OK;
+}
+
+DISPH_API int disph_param_bounds(int param, double *lo, double *hi, int *is_integer) {
+  if (!param_valid(param)) return DISPH_ERR_PARAM;
+  if (lo) *lo = PARAMS[param].lo;
+  if (hi) *hi = PARAMS[param].hi;
+  if (is_integer) *is_integer = PARAMS[param].is_int;
+  return DISPH_OK;
+}
+
+DISPH_API int disph_param_default(int param, double *value) {
+  if (!param_valid(param)) return DISPH_ERR_PARAM;
+  if (!value) return DISPH_ERR_INVALID_ARG;
+  *value = PARAMS[param].def;
+  return DISPH_OK;
+}
+
+DISPH_API const char *disph_param_name(int param) {
+  return param_valid(param) ? PARAMS[param].name : NULL;
+}
+
+DISPH_API const char *disph_scheme_name(int scheme) {
+  const disph_scheme_def *s = disph_scheme_get(scheme);
+  return s ? s->name : NULL;
+}
+
+DISPH_API const char *disph_kernel_name(int kernel) {
+  static const char *names[] = {"cubic", "wendland_c2", "wendland_c4", "wendland_c6"};
+  return (kernel >= 0 && kernel < 4) ? names[kernel] : NULL;
+}
+
+static const char *FIELD_NAMES[DISPH_NFIELD] = {
+    "pos", "vel", "mass", "u", "h", "acc", "dudt", "rho", "q", "p",
+    "cs", "gradh", "nngb", "vsig", "dt", "balsara", "divv", "curlv", "flags"};
+
+DISPH_API const char *disph_field_name(int field) {
+  return (field >= 0 && field < DISPH_NFIELD) ? FIELD_NAMES[field] : NULL;
+}
+
+DISPH_API int disph_field_components(int field) {
+  if (field < 0 || field >= DISPH_NFIELD) return 0;
+  return (field == DISPH_FIELD_POS || field == DISPH_FIELD_VEL || field == DISPH_FIELD_ACC) ? 3
+                                                                                            : 1;
+}
+
+DISPH_API const char *disph_status_string(int code) {
+  switch (code) {
+  case DISPH_OK: return "ok";
+  case DISPH_ERR_INVALID_ARG: return "invalid argument";
+  case DISPH_ERR_NOMEM: return "out of memory";
+  case DISPH_ERR_NOT_CONVERGED: return "smoothing length did not converge";
+  case DISPH_ERR_STATE: return "invalid call order or state";
+  case DISPH_ERR_PARAM: return "unknown parameter or value out of range";
+  case DISPH_ERR_UNSUPPORTED: return "unsupported";
+  case DISPH_ERR_NONPHYSICAL: return "non-physical state";
+  default: return "unknown status";
+  }
+}
+
+#define STR2(x) #x
+#define STR(x) STR2(x)
+
+DISPH_API unsigned disph_version_number(void) { return DISPH_VERSION_NUMBER; }
+DISPH_API const char *disph_version_string(void) {
+  return STR(DISPH_VERSION_MAJOR) "." STR(DISPH_VERSION_MINOR) "." STR(DISPH_VERSION_PATCH);
+}
+DISPH_API int disph_abi_version(void) { return DISPH_ABI_VERSION; }
+
+#ifndef DISPH_BUILD_FLAGS
+#define DISPH_BUILD_FLAGS "unknown"
+#endif
+#ifndef DISPH_GIT_HASH
+#define DISPH_GIT_HASH "unknown"
+#endif
+#ifdef _OPENMP
+#define DISPH_OMP_STR "openmp=on"
+#else
+#define DISPH_OMP_STR "openmp=off"
+#endif
+#ifdef __VERSION__
+#define DISPH_CC_STR __VERSION__
+#else
+#define DISPH_CC_STR "unknown compiler"
+#endif
+
+DISPH_API const char *disph_build_info(void) {
+  return "libdisph " STR(DISPH_VERSION_MAJOR) "." STR(DISPH_VERSION_MINOR) "." STR(
+      DISPH_VERSION_PATCH) "; cc " DISPH_CC_STR "; flags " DISPH_BUILD_FLAGS "; " DISPH_OMP_STR
+                           "; git " DISPH_GIT_HASH;
+}

@@ -1,0 +1,134 @@
+/* disph_internal.h -- the context and internal prototypes (never installed). */
+#ifndef DISPH_INTERNAL_H
+#define DISPH_INTERNAL_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "disph.h"
+#include "kernel.h"
+
+#ifdef _OPENMP
+#include <omp.h>
+static inline int disph_omp_max_threads(void) { return omp_get_max_threads(); }
+#else
+static inline int disph_omp_max_threads(void) { return 1; }
+#endif
+/* Threads for a parallel region: DISPH_PARAM_NUM_THREADS, 0 = OpenMP default. */
+#define DISPH_NTHREADS(ctx)                                                                \
+  ((int)(ctx)->param[DISPH_PARAM_NUM_THREADS] > 0 ? (int)(ctx)->param[DISPH_PARAM_NUM_THREADS] \
+                                                  : disph_omp_max_threads())
+
+#define DISPH_NPARAM 29      /* parameter ids are 1 .. DISPH_NPARAM - 1 */
+#define DISPH_NFIELD 19      /* field ids are 0 .. DISPH_NFIELD - 1     */
+#define DISPH_ERRLEN 256
+
+/* Linked-cell hierarchy: particles sorted along a Morton curve, cells split
+ * by key bits (an adaptive octree of cells), leaf cells hold at most
+ * DISPH_LEAF_SIZE particles and are the groups the pair loops run over. */
+typedef struct disph_cell {
+  double lo[3], hi[3]; /* tight bounding box of the particles in the cell */
+  double hmax;         /* largest smoothing length in the cell            */
+  int start, count;    /* particle range in sorted order                   */
+  int left, right;     /* children, -1 for a leaf                          */
+} disph_cell;
+
+typedef struct disph_tree {
+  disph_cell *cells;
+  int ncells, cap;
+  int *leaves; /* indices of leaf cells, in curve order */
+  int nleaves;
+} disph_tree;
+
+/* One candidate range found by a cell walk: sorted particles
+ * [start, start+count) seen through periodic image shift `shift`. */
+typedef struct disph_range {
+  int start, count, cell;
+  double shift[3];
+} disph_range;
+
+struct disph_ctx {
+  double param[DISPH_NPARAM];
+  char err[DISPH_ERRLEN];
+
+  /* particles, all in internal (sorted) order */
+  size_t n;
+  int *order;   /* order[k] = caller index of sorted particle k */
+  int *rank;    /* rank[i]  = sorted position of caller particle i */
+  double *pos, *vel, *mass, *u, *h;
+  int32_t *flags;
+  unsigned char *active; /* 1 if computed this pass */
+  size_t nactive;        /* 0 = all */
+
+  /* density-pass results */
+  double *S;    /* the smoothed sum: rho (SSPH) or q (DISPH) */
+  double *rho, *P, *cs, *f, *nngb, *divv, *curlv, *balsara;
+  /* force-pass results */
+  double *acc, *dudt, *vsig, *dt;
+
+  disph_tree tree;
+  double box_lo[3], box_len[3];
+  int periodic[3];
+  int dim;
+
+  int have_density, have_forces; /* results valid for the current state */
+  int h_iter_max;
+  /* integrator */
+  double time, last_dt, lib_seconds;
+  long steps, u_clips;
+};
+
+/* context.c */
+int disph_ctx_seterr(disph_ctx *ctx, int code, const char *fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 3, 4)))
+#endif
+    ;
+void disph_ctx_clear_error(disph_ctx *ctx);
+void disph_ctx_free_state(disph_ctx *ctx); /* particle arrays and cells */
+int disph_ctx_ipar(const disph_ctx *ctx, int p);
+double disph_ctx_ngb(const disph_ctx *ctx);
+double disph_wall_seconds(void);
+
+/* cells.c */
+int disph_cells_build(disph_ctx *ctx);
+void disph_cells_refresh_h(disph_ctx *ctx);
+void disph_cells_free(disph_tree *t);
+/* Candidate ranges for a box [lo, hi] and search radius R: cells whose box
+ * is closer than max(R, use_hmax ? 2 hmax : 0).  Appends to *out (grown). */
+int disph_cells_walk(const disph_ctx *ctx, const double lo[3], const double hi[3], double R,
+                     int use_hmax, disph_range **out, int *nout, int *cap);
+
+/* Squared distance from point x to the box of cell c seen through `shift`. */
+static inline double disph_box_dist2(const disph_cell *c, const double *x, const double *shift,
+                                     int dim) {
+  double d2 = 0;
+  for (int d = 0; d < dim; d++) {
+    const double lo = c->lo[d] + shift[d], hi = c->hi[d] + shift[d];
+    const double g = x[d] < lo ? lo - x[d] : (x[d] > hi ? x[d] - hi : 0.0);
+    d2 += g * g;
+  }
+  return d2;
+}
+
+/* density.c, forces.c */
+int disph_density_run(disph_ctx *ctx);
+int disph_forces_run(disph_ctx *ctx);
+
+/* scheme.c: the per-formulation pieces of the pair loops. */
+typedef struct disph_coeffs {
+  /* a_i = - sum_j (A_i B_j gi + C_i D_j gj),  du_i/dt = A_i sum_j B_j v_ij.gi */
+  double *A, *B, *C, *D;
+} disph_coeffs;
+typedef struct disph_scheme_def {
+  const char *name;
+  /* weight w_j of the smoothed sum S_i = sum_j w_j W(r_ij, h_i) */
+  void (*weights)(const disph_ctx *ctx, double *w);
+  /* from S_i (and f_i): rho, P, cs of particle k */
+  void (*finalise_density)(disph_ctx *ctx, size_t k);
+  /* force coefficients of particle k */
+  void (*force_coeffs)(const disph_ctx *ctx, size_t k, disph_coeffs *c);
+} disph_scheme_def;
+const disph_scheme_def *disph_scheme_get(int scheme);
+
+#endif

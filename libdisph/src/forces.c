@@ -1,0 +1,200 @@
+/* forces.c -- the force pass: accelerations, du/dt, signal velocities.
+ *
+ * Every formulation enters through per-particle coefficients (scheme_*.c):
+ *   a_i     = - sum_j (A_i B_j grad_i W(h_i) + C_i D_j grad_i W(h_j))      (grad-h)
+ *   a_i     = - sum_j (A_i B_j + C_i D_j) gbar_ij                          (no grad-h)
+ *   du_i/dt =   A_i sum_j B_j v_ij . grad_i W(h_i)   (or . gbar_ij)
+ * with m_i C_i D_j = m_j A_j B_i, which makes pair forces antisymmetric and
+ * the energy equation its exact partner.  Artificial viscosity (Monaghan
+ * 1997, signal-velocity form, SPEC 3.2) with the kernel-averaged gradient
+ * gbar = (grad W(h_i) + grad W(h_j)) / 2:
+ *   w = v_ij . e_ij < 0:  Pi_ij = -(alpha/2) Fbar (c_i + c_j - beta w) w / rhobar
+ *   a_i -= m_j Pi_ij gbar,   du_i/dt += 1/2 m_j Pi_ij v_ij . gbar
+ * Pairs are all j != i with r_ij < max(2h_i, 2h_j) (gather over both
+ * supports, so results do not depend on the order of i and j or on threads). */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "disph_internal.h"
+
+typedef struct fdata {
+  const double *pos, *vel, *mass, *cs, *rho, *F, *H2, *i2h, *nrm;
+  double *A, *B, *C, *D;
+  int ktype, dim;
+  double alpha, beta;
+} fdata;
+
+typedef struct fout {
+  double *acc, *dudt, *vsig;
+} fout;
+
+static inline void force_one(const fdata *fd, const disph_ctx *ctx, const disph_range *rng, int nr,
+                             size_t k, fout *o, const int GRADH, const int AV) {
+  const int dim = fd->dim, kt = fd->ktype;
+  const double *xi = fd->pos + 3 * k, *vi = fd->vel + 3 * k;
+  const double Hi2 = fd->H2[k], i2hi = fd->i2h[k], nrmi = fd->nrm[k];
+  const double Ai = fd->A[k], Ci = fd->C[k], ci = fd->cs[k], rhoi = fd->rho[k], Fi = fd->F[k];
+  const double Hi = sqrt(Hi2);
+  const double half_alpha = 0.5 * fd->alpha, beta = fd->beta;
+  double ax = 0, ay = 0, az = 0, du = 0, vsig = 2.0 * ci;
+  for (int a = 0; a < nr; a++) {
+    const disph_range *rg = &rng[a];
+    const disph_cell *c = &ctx->tree.cells[rg->cell];
+    const double Rc = 2.0 * c->hmax > Hi ? 2.0 * c->hmax : Hi;
+    if (disph_box_dist2(c, xi, rg->shift, dim) >= Rc * Rc) continue;
+    const double sx = xi[0] - rg->shift[0], sy = xi[1] - rg->shift[1], sz = xi[2] - rg->shift[2];
+    for (int j = rg->start; j < rg->start + rg->count; j++) {
+      const double dx = sx - fd->pos[3 * (size_t)j];
+      const double dy = sy - fd->pos[3 * (size_t)j + 1];
+      const double dz = sz - fd->pos[3 * (size_t)j + 2];
+      const double r2 = dx * dx + dy * dy + dz * dz;
+      const double Hj2 = fd->H2[j];
+      if (r2 >= (Hi2 > Hj2 ? Hi2 : Hj2) || r2 == 0.0) continue;
+      const double r = sqrt(r2), ir = 1.0 / r;
+      double w_, dwi, dwj;
+      disph_kernel_shape(kt, dim, r * i2hi, &w_, &dwi);
+      disph_kernel_shape(kt, dim, r * fd->i2h[j], &w_, &dwj);
+      const double gi = nrmi * dwi * ir, gj = fd->nrm[j] * dwj * ir; /* dW/dr / r */
+      const double vx = vi[0] - fd->vel[3 * (size_t)j];
+      const double vy = vi[1] - fd->vel[3 * (size_t)j + 1];
+      const double vz = vi[2] - fd->vel[3 * (size_t)j + 2];
+      const double vdx = vx * dx + vy * dy + vz * dz;
+      const double AB = Ai * fd->B[j];
+      double coef, gbar = 0.0;
+      if (GRADH) {
+        coef = AB * gi + Ci * fd->D[j] * gj;
+        du += AB * gi * vdx;
+      } else {
+        gbar = 0.5 * (gi + gj);
+        coef = (AB + Ci * fd->D[j]) * gbar;
+        du += AB * gbar * vdx;
+      }
+      const double w = vdx * ir;
+      const double cj = fd->cs[j];
+      const double vs = ci + cj - (w < 0 ? beta * w : 0.0);
+      if (vs > vsig) vsig = vs;
+      if (AV && w < 0) {
+        if (GRADH) gbar = 0.5 * (gi + gj);
+        const double Pi = -half_alpha * 0.5 * (Fi + fd->F[j]) * vs * w / (0.5 * (rhoi + fd->rho[j]));
+        const double mPi = fd->mass[j] * Pi * gbar;
+        coef += mPi;
+        du += 0.5 * mPi * vdx;
+      }
+      ax -= coef * dx;
+      ay -= coef * dy;
+      az -= coef * dz;
+    }
+  }
+  o->acc[3 * k] = ax;
+  o->acc[3 * k + 1] = ay;
+  o->acc[3 * k + 2] = az;
+  o->dudt[k] = du;
+  o->vsig[k] = vsig;
+}
+
+static void force_gradh_av(const fdata *f, const disph_ctx *c, const disph_range *r, int nr,
+                           size_t k, fout *o) {
+  force_one(f, c, r, nr, k, o, 1, 1);
+}
+static void force_gradh(const fdata *f, const disph_ctx *c, const disph_range *r, int nr, size_t k,
+                        fout *o) {
+  force_one(f, c, r, nr, k, o, 1, 0);
+}
+static void force_avg_av(const fdata *f, const disph_ctx *c, const disph_range *r, int nr, size_t k,
+                         fout *o) {
+  force_one(f, c, r, nr, k, o, 0, 1);
+}
+static void force_avg(const fdata *f, const disph_ctx *c, const disph_range *r, int nr, size_t k,
+                      fout *o) {
+  force_one(f, c, r, nr, k, o, 0, 0);
+}
+
+int disph_forces_run(disph_ctx *ctx) {
+  const size_t n = ctx->n;
+  const int dim = ctx->dim;
+  const disph_scheme_def *sch = disph_scheme_get(disph_ctx_ipar(ctx, DISPH_PARAM_SCHEME));
+  disph_kernel_def kd;
+  disph_kernel_init(&kd, disph_ctx_ipar(ctx, DISPH_PARAM_KERNEL), dim);
+  fdata fd;
+  fd.pos = ctx->pos, fd.vel = ctx->vel, fd.mass = ctx->mass, fd.cs = ctx->cs, fd.rho = ctx->rho;
+  fd.F = ctx->balsara;
+  fd.ktype = kd.type, fd.dim = dim;
+  fd.alpha = ctx->param[DISPH_PARAM_AV_ALPHA];
+  fd.beta = ctx->param[DISPH_PARAM_AV_BETA];
+  const int gradh = disph_ctx_ipar(ctx, DISPH_PARAM_GRADH);
+  const int av = fd.alpha > 0;
+  double *buf = malloc(7 * n * sizeof(double));
+  fout o;
+  o.acc = malloc(3 * n * sizeof(double));
+  o.dudt = malloc(n * sizeof(double));
+  o.vsig = malloc(n * sizeof(double));
+  double *dt = malloc(n * sizeof(double));
+  if (!buf || !o.acc || !o.dudt || !o.vsig || !dt) {
+    free(buf), free(o.acc), free(o.dudt), free(o.vsig), free(dt);
+    return disph_ctx_seterr(ctx, DISPH_ERR_NOMEM, "out of memory in the force pass");
+  }
+  double *H2 = buf, *i2h = buf + n, *nrm = buf + 2 * n;
+  fd.A = buf + 3 * n, fd.B = buf + 4 * n, fd.C = buf + 5 * n, fd.D = buf + 6 * n;
+  fd.H2 = H2, fd.i2h = i2h, fd.nrm = nrm;
+  disph_coeffs cf = {fd.A, fd.B, fd.C, fd.D};
+  for (size_t k = 0; k < n; k++) {
+    const double ih = 0.5 / ctx->h[k];
+    double nr = kd.sigma * ih;
+    for (int d = 0; d < dim; d++) nr *= ih;
+    H2[k] = 4.0 * ctx->h[k] * ctx->h[k];
+    i2h[k] = ih;
+    nrm[k] = nr; /* dW/dr = nrm w'(s) */
+    sch->force_coeffs(ctx, k, &cf);
+  }
+  memcpy(o.acc, ctx->acc, 3 * n * sizeof(double));
+  memcpy(o.dudt, ctx->dudt, n * sizeof(double));
+  memcpy(o.vsig, ctx->vsig, n * sizeof(double));
+  memcpy(dt, ctx->dt, n * sizeof(double));
+  void (*fn)(const fdata *, const disph_ctx *, const disph_range *, int, size_t, fout *) =
+      gradh ? (av ? force_gradh_av : force_gradh) : (av ? force_avg_av : force_avg);
+  const double g[3] = {ctx->param[DISPH_PARAM_EXT_ACC_X], dim > 1 ? ctx->param[DISPH_PARAM_EXT_ACC_Y] : 0,
+                       dim > 2 ? ctx->param[DISPH_PARAM_EXT_ACC_Z] : 0};
+  const double cfl = ctx->param[DISPH_PARAM_CFL];
+  int nomem = 0;
+#pragma omp parallel num_threads(DISPH_NTHREADS(ctx))
+  {
+    disph_range *rng = NULL;
+    int nr = 0, cr = 0;
+#pragma omp for schedule(dynamic, 4)
+    for (int l = 0; l < ctx->tree.nleaves; l++) {
+      const disph_cell *c = &ctx->tree.cells[ctx->tree.leaves[l]];
+      double Rg = 0;
+      for (int k = c->start; k < c->start + c->count; k++)
+        if (ctx->active[k] && 2.0 * ctx->h[k] > Rg) Rg = 2.0 * ctx->h[k];
+      if (Rg == 0) continue;
+      nr = 0;
+      if (disph_cells_walk(ctx, c->lo, c->hi, Rg, 1, &rng, &nr, &cr)) {
+#pragma omp atomic write
+        nomem = 1;
+        continue;
+      }
+      for (int k = c->start; k < c->start + c->count; k++) {
+        if (!ctx->active[k]) continue;
+        if (ctx->flags[k] & DISPH_FLAG_FIXED) {
+          o.acc[3 * (size_t)k] = o.acc[3 * (size_t)k + 1] = o.acc[3 * (size_t)k + 2] = 0.0;
+          o.dudt[k] = 0.0;
+          o.vsig[k] = 2.0 * ctx->cs[k];
+        } else {
+          fn(&fd, ctx, rng, nr, (size_t)k, &o);
+          for (int d = 0; d < 3; d++) o.acc[3 * (size_t)k + d] += g[d];
+        }
+        dt[k] = cfl * 2.0 * ctx->h[k] / o.vsig[k];
+      }
+    }
+    free(rng);
+  }
+  free(buf);
+  if (nomem) {
+    free(o.acc), free(o.dudt), free(o.vsig), free(dt);
+    return disph_ctx_seterr(ctx, DISPH_ERR_NOMEM, "out of memory in the force pass");
+  }
+  free(ctx->acc), free(ctx->dudt), free(ctx->vsig), free(ctx->dt);
+  ctx->acc = o.acc, ctx->dudt = o.dudt, ctx->vsig = o.vsig, ctx->dt = dt;
+  return DISPH_OK;
+}

@@ -1,0 +1,282 @@
+/* particles.c -- copying particle data in and results out, validation. */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "disph_internal.h"
+
+static const char *AXIS = "xyz";
+
+/* Geometry from the parameters; checks the periodic box. */
+static int read_geometry(disph_ctx *ctx, int *dim, double lo[3], double len[3], int per[3]) {
+  *dim = disph_ctx_ipar(ctx, DISPH_PARAM_DIM);
+  for (int d = 0; d < 3; d++) {
+    lo[d] = ctx->param[DISPH_PARAM_BOX_MIN_X + d];
+    len[d] = ctx->param[DISPH_PARAM_BOX_MAX_X + d] - lo[d];
+    per[d] = d < *dim ? disph_ctx_ipar(ctx, DISPH_PARAM_PERIODIC_X + d) : 0;
+    if (per[d] && !(len[d] > 0 && isfinite(len[d])))
+      return disph_ctx_seterr(ctx, DISPH_ERR_PARAM,
+                              "periodic axis %c needs box_max_%c > box_min_%c (got %g, %g)",
+                              AXIS[d], AXIS[d], AXIS[d], lo[d], lo[d] + len[d]);
+  }
+  return DISPH_OK;
+}
+
+/* Validate a caller array of field `field`; kind: 0 finite, 1 finite > 0,
+ * 2 position (finite, inside periodic box). */
+static int check_array(disph_ctx *ctx, int field, const double *a, size_t n, int ncomp, int kind,
+                       int dim, const double lo[3], const double len[3], const int per[3]) {
+  const char *name = disph_field_name(field);
+  if (!a) return disph_ctx_seterr(ctx, DISPH_ERR_INVALID_ARG, "%s is NULL", name);
+  for (size_t i = 0; i < n; i++) {
+    for (int c = 0; c < ncomp; c++) {
+      const double x = a[i * ncomp + c];
+      if (ncomp == 3 && c >= dim) continue; /* unused components are ignored */
+      if (!isfinite(x)) {
+        if (ncomp == 3)
+          return disph_ctx_seterr(ctx, DISPH_ERR_INVALID_ARG, "%s[%zu][%d] = %g is not finite",
+                                  name, i, c, x);
+        return disph_ctx_seterr(ctx, DISPH_ERR_INVALID_ARG, "%s[%zu] = %g is not finite", name,
+                                i, x);
+      }
+      if (kind == 1 && !(x > 0))
+        return disph_ctx_seterr(ctx, DISPH_ERR_INVALID_ARG, "%s[%zu] = %g must be > 0", name,
+                                i, x);
+      if (kind == 2 && per[c] && !(x >= lo[c] && x < lo[c] + len[c]))
+        return disph_ctx_seterr(ctx, DISPH_ERR_INVALID_ARG,
+                                "pos[%zu][%d] = %.17g is outside the periodic box [%g, %g)", i,
+                                c, x, lo[c], lo[c] + len[c]);
+    }
+  }
+  return DISPH_OK;
+}
+
+static int field_kind(int field) {
+  switch (field) {
+  case DISPH_FIELD_POS: return 2;
+  case DISPH_FIELD_VEL: return 0;
+  case DISPH_FIELD_MASS:
+  case DISPH_FIELD_U:
+  case DISPH_FIELD_H:
+  case DISPH_FIELD_RHO:
+  case DISPH_FIELD_Q:
+  case DISPH_FIELD_P:
+  case DISPH_FIELD_CS:
+  case DISPH_FIELD_GRADH: return 1;
+  case DISPH_FIELD_BALSARA: return 0;
+  default: return -1;
+  }
+}
+
+DISPH_API int disph_set_particles(disph_ctx *ctx, size_t n, const double *pos, const double *vel,
+                                  const double *mass, const double *u, const double *h) {
+  if (!ctx) return DISPH_ERR_INVALID_ARG;
+  if (n == 0) return disph_ctx_seterr(ctx, DISPH_ERR_INVALID_ARG, "n = 0: no particles");
+  if (n > (size_t)INT32_MAX / 4)
+    return disph_ctx_seterr(ctx, DISPH_ERR_INVALID_ARG, "n = %zu is too large", n);
+  int dim, per[3];
+  double lo[3], len[3];
+  int rc = read_geometry(ctx, &dim, lo, len, per);
+  if (rc) return rc;
+  if ((rc = check_array(ctx, DISPH_FIELD_POS, pos, n, 3, 2, dim, lo, len, per))) return rc;
+  if (vel && (rc = check_array(ctx, DISPH_FIELD_VEL, vel, n, 3, 0, dim, lo, len, per))) return rc;
+  if ((rc = check_array(ctx, DISPH_FIELD_MASS, mass, n, 1, 1, dim, lo, len, per))) return rc;
+  if ((rc = check_array(ctx, DISPH_FIELD_U, u, n, 1, 1, dim, lo, len, per))) return rc;
+  if ((rc = check_array(ctx, DISPH_FIELD_H, h, n, 1, 1, dim, lo, len, per))) return rc;
+
+  /* Build the new state in a scratch context so failure leaves ctx as it was. */
+  disph_ctx tmp;
+  memset(&tmp, 0, sizeof tmp);
+  memcpy(tmp.param, ctx->param, sizeof tmp.param);
+  tmp.n = n;
+  tmp.dim = dim;
+  for (int d = 0; d < 3; d++) tmp.box_lo[d] = lo[d], tmp.box_len[d] = len[d], tmp.periodic[d] = per[d];
+  double **s1[] = {&tmp.mass, &tmp.u, &tmp.h, &tmp.S, &tmp.rho, &tmp.P, &tmp.cs, &tmp.f,
+                   &tmp.nngb, &tmp.divv, &tmp.curlv, &tmp.balsara, &tmp.dudt, &tmp.vsig, &tmp.dt};
+  double **s3[] = {&tmp.pos, &tmp.vel, &tmp.acc};
+  int fail = 0;
+  for (size_t i = 0; i < sizeof s1 / sizeof s1[0]; i++) fail |= !(*s1[i] = calloc(n, sizeof(double)));
+  for (size_t i = 0; i < sizeof s3 / sizeof s3[0]; i++) fail |= !(*s3[i] = calloc(3 * n, sizeof(double)));
+  tmp.order = malloc(n * sizeof(int));
+  tmp.rank = malloc(n * sizeof(int));
+  tmp.flags = calloc(n, sizeof(int32_t));
+  tmp.active = malloc(n);
+  fail |= !tmp.order || !tmp.rank || !tmp.flags || !tmp.active;
+  if (!fail) {
+    for (size_t i = 0; i < n; i++) {
+      tmp.order[i] = (int)i;
+      tmp.active[i] = 1;
+      tmp.mass[i] = mass[i];
+      tmp.u[i] = u[i];
+      tmp.h[i] = h[i];
+      for (int d = 0; d < 3; d++) {
+        tmp.pos[3 * i + d] = d < dim ? pos[3 * i + d] : 0.0;
+        tmp.vel[3 * i + d] = (vel && d < dim) ? vel[3 * i + d] : 0.0;
+      }
+    }
+    rc = disph_cells_build(&tmp);
+    if (rc) memcpy(ctx->err, tmp.err, sizeof ctx->err);
+  } else {
+    rc = disph_ctx_seterr(ctx, DISPH_ERR_NOMEM, "out of memory for %zu particles", n);
+  }
+  if (rc) {
+    disph_ctx_free_state(&tmp);
+    return rc;
+  }
+  /* Swap in the new state; parameters are already copied. */
+  disph_ctx_free_state(ctx);
+  *ctx = tmp;
+  ctx->nactive = 0;
+  ctx->have_density = ctx->have_forces = 0;
+  disph_ctx_clear_error(ctx);
+  return DISPH_OK;
+}
+
+static double *field_ptr(const disph_ctx *ctx, int field) {
+  switch (field) {
+  case DISPH_FIELD_POS: return ctx->pos;
+  case DISPH_FIELD_VEL: return ctx->vel;
+  case DISPH_FIELD_MASS: return ctx->mass;
+  case DISPH_FIELD_U: return ctx->u;
+  case DISPH_FIELD_H: return ctx->h;
+  case DISPH_FIELD_ACC: return ctx->acc;
+  case DISPH_FIELD_DUDT: return ctx->dudt;
+  case DISPH_FIELD_RHO: return ctx->rho;
+  case DISPH_FIELD_Q: return ctx->S; /* converted on output for SSPH */
+  case DISPH_FIELD_P: return ctx->P;
+  case DISPH_FIELD_CS: return ctx->cs;
+  case DISPH_FIELD_GRADH: return ctx->f;
+  case DISPH_FIELD_NNGB: return ctx->nngb;
+  case DISPH_FIELD_VSIG: return ctx->vsig;
+  case DISPH_FIELD_DT: return ctx->dt;
+  case DISPH_FIELD_BALSARA: return ctx->balsara;
+  case DISPH_FIELD_DIVV: return ctx->divv;
+  case DISPH_FIELD_CURLV: return ctx->curlv;
+  default: return NULL;
+  }
+}
+
+static int need_particles(disph_ctx *ctx, size_t n) {
+  if (ctx->n == 0)
+    return disph_ctx_seterr(ctx, DISPH_ERR_STATE, "no particles: call disph_set_particles first");
+  if (n != ctx->n)
+    return disph_ctx_seterr(ctx, DISPH_ERR_INVALID_ARG, "n = %zu but the context holds %zu particles",
+                            n, ctx->n);
+  return DISPH_OK;
+}
+
+DISPH_API int disph_set_field(disph_ctx *ctx, int field, size_t n, const double *data) {
+  if (!ctx) return DISPH_ERR_INVALID_ARG;
+  int rc = need_particles(ctx, n);
+  if (rc) return rc;
+  const int kind = field_kind(field);
+  if (kind < 0)
+    return disph_ctx_seterr(ctx, DISPH_ERR_INVALID_ARG, "field %d (%s) cannot be set", field,
+                            disph_field_name(field) ? disph_field_name(field) : "unknown");
+  const int nc = disph_field_components(field);
+  int dim, per[3];
+  double lo[3], len[3];
+  if ((rc = read_geometry(ctx, &dim, lo, len, per))) return rc;
+  if (dim != ctx->dim || memcmp(per, ctx->periodic, sizeof per))
+    return disph_ctx_seterr(ctx, DISPH_ERR_STATE,
+                            "dimension or periodicity changed: call disph_set_particles again");
+  if ((rc = check_array(ctx, field, data, n, nc, kind, dim, lo, len, per))) return rc;
+  double *dst = field_ptr(ctx, field);
+  const int is_input = field <= DISPH_FIELD_H;
+  for (size_t i = 0; i < n; i++) {
+    const size_t k = (size_t)ctx->rank[i];
+    if (!is_input && ctx->active[k]) continue; /* active ones are computed */
+    for (int c = 0; c < nc; c++) dst[k * nc + c] = (nc == 3 && c >= dim) ? 0.0 : data[i * nc + c];
+  }
+  if (field == DISPH_FIELD_Q && disph_ctx_ipar(ctx, DISPH_PARAM_SCHEME) == DISPH_SCHEME_SSPH)
+    for (size_t k = 0; k < n; k++)
+      if (!ctx->active[k]) ctx->S[k] /= ctx->u[k];
+  if (field == DISPH_FIELD_POS) {
+    if ((rc = disph_cells_build(ctx))) return rc;
+  }
+  if (is_input) ctx->have_density = ctx->have_forces = 0;
+  else ctx->have_forces = 0;
+  disph_ctx_clear_error(ctx);
+  return DISPH_OK;
+}
+
+DISPH_API int disph_set_field_i32(disph_ctx *ctx, int field, size_t n, const int32_t *data) {
+  if (!ctx) return DISPH_ERR_INVALID_ARG;
+  int rc = need_particles(ctx, n);
+  if (rc) return rc;
+  if (field != DISPH_FIELD_FLAGS)
+    return disph_ctx_seterr(ctx, DISPH_ERR_INVALID_ARG, "field %d is not an int32 field", field);
+  if (!data) return disph_ctx_seterr(ctx, DISPH_ERR_INVALID_ARG, "flags is NULL");
+  for (size_t i = 0; i < n; i++)
+    if (data[i] & ~(int32_t)DISPH_FLAG_FIXED)
+      return disph_ctx_seterr(ctx, DISPH_ERR_INVALID_ARG, "flags[%zu] = %d has unknown bits", i,
+                              (int)data[i]);
+  for (size_t i = 0; i < n; i++) ctx->flags[ctx->rank[i]] = data[i];
+  ctx->have_forces = 0;
+  disph_ctx_clear_error(ctx);
+  return DISPH_OK;
+}
+
+DISPH_API int disph_set_active(disph_ctx *ctx, size_t nactive, const size_t *idx) {
+  if (!ctx) return DISPH_ERR_INVALID_ARG;
+  int rc = need_particles(ctx, ctx->n);
+  if (rc) return rc;
+  if (nactive > 0 && !idx) return disph_ctx_seterr(ctx, DISPH_ERR_INVALID_ARG, "idx is NULL");
+  if (nactive > ctx->n)
+    return disph_ctx_seterr(ctx, DISPH_ERR_INVALID_ARG, "nactive = %zu exceeds n = %zu", nactive,
+                            ctx->n);
+  unsigned char *mark = calloc(ctx->n, 1);
+  if (!mark) return disph_ctx_seterr(ctx, DISPH_ERR_NOMEM, "out of memory");
+  for (size_t a = 0; a < nactive; a++) {
+    if (idx[a] >= ctx->n) {
+      free(mark);
+      return disph_ctx_seterr(ctx, DISPH_ERR_INVALID_ARG, "idx[%zu] = %zu is not < n = %zu", a,
+                              idx[a], ctx->n);
+    }
+    if (mark[idx[a]]) {
+      free(mark);
+      return disph_ctx_seterr(ctx, DISPH_ERR_INVALID_ARG, "idx[%zu] = %zu is a duplicate", a,
+                              idx[a]);
+    }
+    mark[idx[a]] = 1;
+  }
+  for (size_t i = 0; i < ctx->n; i++) ctx->active[ctx->rank[i]] = nactive ? mark[i] : 1;
+  free(mark);
+  ctx->nactive = nactive;
+  ctx->have_density = ctx->have_forces = 0;
+  disph_ctx_clear_error(ctx);
+  return DISPH_OK;
+}
+
+DISPH_API int disph_get_field(const disph_ctx *ctx_c, int field, size_t n, double *out) {
+  disph_ctx *ctx = (disph_ctx *)ctx_c; /* only the error message is written */
+  if (!ctx) return DISPH_ERR_INVALID_ARG;
+  int rc = need_particles(ctx, n);
+  if (rc) return rc;
+  if (!out) return disph_ctx_seterr(ctx, DISPH_ERR_INVALID_ARG, "out is NULL");
+  if (field == DISPH_FIELD_FLAGS || !field_ptr(ctx, field))
+    return disph_ctx_seterr(ctx, DISPH_ERR_INVALID_ARG, "field %d cannot be read as double", field);
+  const int is_force = field == DISPH_FIELD_ACC || field == DISPH_FIELD_DUDT ||
+                       field == DISPH_FIELD_VSIG || field == DISPH_FIELD_DT;
+  const int is_density = field >= DISPH_FIELD_RHO && !is_force;
+  if (is_force && !ctx->have_forces)
+    return disph_ctx_seterr(ctx, DISPH_ERR_STATE, "%s is not computed: call disph_compute_forces",
+                            disph_field_name(field));
+  if (is_density && !ctx->have_density)
+    return disph_ctx_seterr(ctx, DISPH_ERR_STATE,
+                            "%s is not computed: call disph_compute_density",
+                            disph_field_name(field));
+  const int nc = disph_field_components(field);
+  const double *src = field_ptr(ctx, field);
+  const int ssph_q = field == DISPH_FIELD_Q &&
+                     disph_ctx_ipar(ctx, DISPH_PARAM_SCHEME) == DISPH_SCHEME_SSPH;
+  const int all = field <= DISPH_FIELD_H || ctx->nactive == 0;
+  for (size_t k = 0; k < n; k++) {
+    if (!all && !ctx->active[k]) continue;
+    const size_t i = (size_t)ctx->order[k];
+    for (int c = 0; c < nc; c++) out[i * nc + c] = src[k * nc + c];
+    if (ssph_q) out[i] *= ctx->u[k];
+  }
+  disph_ctx_clear_error(ctx);
+  return DISPH_OK;
+}

@@ -1,0 +1,16 @@
+/* scheme.c -- registry of formulations: DISPH_SCHEME_* -> phase functions.
+ * Looked up once per pass; the pair loops in density.c and forces.c are the
+ * same for every formulation, which enters only through per-particle weights
+ * and force coefficients (see disph_coeffs in disph_internal.h). */
+#include "disph_internal.h"
+
+extern const disph_scheme_def disph_scheme_ssph;
+extern const disph_scheme_def disph_scheme_disph;
+
+const disph_scheme_def *disph_scheme_get(int scheme) {
+  switch (scheme) {
+  case DISPH_SCHEME_SSPH: return &disph_scheme_ssph;
+  case DISPH_SCHEME_DISPH: return &disph_scheme_disph;
+  default: return 0;
+  }
+}

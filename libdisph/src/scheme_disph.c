@@ -1,0 +1,36 @@
+/* scheme_disph.c -- density-independent SPH, zeta = 1 (Saitoh & Makino 2013,
+ * ApJ 768, 44; SPEC section A and 1.3, 1.5):
+ *   q_i = sum_j U_j W(r_ij, h_i),  U = m u,  P_i = (gamma - 1) q_i
+ *   m_i dv_i/dt = -(gamma-1) sum_j U_i U_j ( f_i/q_i grad_i W(h_i) + f_j/q_j grad_i W(h_j) )
+ *   dU_i/dt     =  (gamma-1) f_i sum_j (U_i U_j / q_i) v_ij . grad_i W(h_i)
+ * Without grad-h, f = 1 and both use the kernel average (grad W(h_i) + grad W(h_j))/2
+ * (the seeds' energy equation writes grad W(r, h_ij); the kernel average is
+ * used for both so that energy is conserved exactly; SPEC 1.3).
+ * The density reported and used by the viscosity is rho_i = q_i / u_i = m_i / dV_i.
+ * Ideal gas only; no artificial conduction. */
+#include <math.h>
+
+#include "disph_internal.h"
+
+static void disph_weights(const disph_ctx *ctx, double *w) {
+  for (size_t k = 0; k < ctx->n; k++) w[k] = ctx->mass[k] * ctx->u[k];
+}
+
+static void disph_finalise_density(disph_ctx *ctx, size_t k) {
+  const double g = ctx->param[DISPH_PARAM_GAMMA];
+  ctx->P[k] = (g - 1.0) * ctx->S[k];
+  ctx->rho[k] = ctx->S[k] / ctx->u[k];
+  ctx->cs[k] = sqrt(g * (g - 1.0) * ctx->u[k]);
+}
+
+static void disph_force_coeffs(const disph_ctx *ctx, size_t k, disph_coeffs *c) {
+  const double gm1u = (ctx->param[DISPH_PARAM_GAMMA] - 1.0) * ctx->u[k];
+  const double U = ctx->mass[k] * ctx->u[k];
+  c->A[k] = gm1u * ctx->f[k] / ctx->S[k];
+  c->B[k] = U;
+  c->C[k] = gm1u;
+  c->D[k] = U * ctx->f[k] / ctx->S[k];
+}
+
+const disph_scheme_def disph_scheme_disph = {"disph", disph_weights, disph_finalise_density,
+                                             disph_force_coeffs};

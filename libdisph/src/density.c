@@ -18,13 +18,13 @@
 
 #include "disph_internal.h"
 
-#define H_MARGIN 1.2
+#define H_MARGIN 1.1
 
 typedef struct scratch {
   disph_range *rng;
   int nr, cr;
-  double *r, *w, *dx;
-  int *j;
+  double *r, *w;
+  int *j, *ra; /* neighbour index, and the range it came from (image shift) */
   int nl, cl;
 } scratch;
 
@@ -36,61 +36,66 @@ static int grow_list(scratch *s, int need) {
   if (r) s->r = r;
   double *w = realloc(s->w, (size_t)c * sizeof *w);
   if (w) s->w = w;
-  double *dx = realloc(s->dx, 3 * (size_t)c * sizeof *dx);
-  if (dx) s->dx = dx;
+  int *ra = realloc(s->ra, (size_t)c * sizeof *ra);
+  if (ra) s->ra = ra;
   int *j = realloc(s->j, (size_t)c * sizeof *j);
   if (j) s->j = j;
-  if (!r || !w || !dx || !j) return -1;
+  if (!r || !w || !ra || !j) return -1;
   s->cl = c;
   return 0;
 }
 
-/* Neighbour list of particle k within radius R from the ranges in s. */
-static int build_list(const disph_ctx *ctx, scratch *s, size_t k,
-                      double R, const double *wts) {
+/* Neighbour list of particle k within radius R from the ranges in s
+ * (branch-free compaction: every candidate is stored, the count advances only
+ * for those inside R). */
+static int build_list(const disph_ctx *ctx, scratch *s, size_t k, double R, const double *wts) {
   const int dim = ctx->dim;
   const double *xi = ctx->pos + 3 * k;
   const double R2 = R * R;
-  s->nl = 0;
+  int nl = 0;
   for (int a = 0; a < s->nr; a++) {
     const disph_range *rg = &s->rng[a];
     const disph_cell *c = &ctx->tree.cells[rg->cell];
     if (disph_box_dist2(c, xi, rg->shift, dim) >= R2) continue;
-    if (grow_list(s, s->nl + rg->count)) return -1;
+    if (grow_list(s, nl + rg->count)) return -1;
+    const double sx = xi[0] - rg->shift[0], sy = xi[1] - rg->shift[1], sz = xi[2] - rg->shift[2];
+    double *restrict r = s->r;
+    int *restrict jl = s->j;
     for (int jj = rg->start; jj < rg->start + rg->count; jj++) {
       const double *xj = ctx->pos + 3 * (size_t)jj;
-      const double dx = xi[0] - xj[0] - rg->shift[0];
-      const double dy = xi[1] - xj[1] - rg->shift[1];
-      const double dz = xi[2] - xj[2] - rg->shift[2];
+      const double dx = sx - xj[0], dy = sy - xj[1], dz = sz - xj[2];
       const double r2 = dx * dx + dy * dy + dz * dz;
-      if (r2 < R2) {
-        const int m = s->nl++;
-        s->r[m] = sqrt(r2);
-        s->w[m] = wts[jj];
-        s->j[m] = jj;
-        s->dx[3 * m] = dx;
-        s->dx[3 * m + 1] = dy;
-        s->dx[3 * m + 2] = dz;
-      }
+      r[nl] = r2;
+      jl[nl] = jj;
+      s->ra[nl] = a;
+      nl += r2 < R2;
     }
   }
+  for (int m = 0; m < nl; m++) {
+    s->r[m] = sqrt(s->r[m]);
+    s->w[m] = wts[s->j[m]];
+  }
+  s->nl = nl;
   return 0;
 }
 
 /* X = sum w ws(s), Y = - sum w s ws'(s), count of s < 1, at smoothing length h. */
-static inline void sums(const scratch *s, int type, int dim, double h, double *X, double *Y,
-                        int *cnt) {
+#define SUMS_LOOP(T, D1)                                                                  \
+  for (int m = 0; m < nl; m++) {                                                         \
+    const double q = r[m] * i2h;                                                         \
+    double ws, dws;                                                                      \
+    disph_kernel_shape(T, D1, q, &ws, &dws);                                             \
+    x += w[m] * ws;                                                                      \
+    y -= w[m] * q * dws;                                                                 \
+    c += q < 1.0;                                                                        \
+  }
+static void sums(const scratch *s, int type, int dim, double h, double *X, double *Y, int *cnt) {
   const double i2h = 0.5 / h;
+  const double *restrict r = s->r, *restrict w = s->w;
+  const int nl = s->nl;
   double x = 0, y = 0;
   int c = 0;
-  for (int m = 0; m < s->nl; m++) {
-    const double q = s->r[m] * i2h;
-    double ws, dws;
-    disph_kernel_shape(type, dim, q, &ws, &dws);
-    x += s->w[m] * ws;
-    y -= s->w[m] * q * dws;
-    c += q < 1.0;
-  }
+  DISPH_KERNEL_DISPATCH(type, dim, SUMS_LOOP);
   *X = x;
   *Y = y;
   *cnt = c;
@@ -182,13 +187,13 @@ int disph_density_run(disph_ctx *ctx) {
           double hn;
           if (Y > 0) hn = h * exp(log(N / G) * X / Y);
           else hn = 2.0 * h;
-          if (!(hn > lo && hn < hi)) {
-            if (hi < INFINITY) hn = lo > 0 ? sqrt(lo * hi) : 0.5 * hi;
-            else hn = 2.0 * lo;
-          }
           if (fabs(hn - h) <= tol * h && Y > 0) {
             ok = 1;
             break;
+          }
+          if (!(hn > lo && hn < hi)) { /* Newton left the bracket: bisect in log h */
+            if (hi < INFINITY) hn = lo > 0 ? sqrt(lo * hi) : 0.5 * hi;
+            else hn = 2.0 * lo;
           }
           h = hn;
           if (2.0 * h > hlim) {
@@ -240,7 +245,10 @@ int disph_density_run(disph_ctx *ctx) {
             const double g = s.w[m] * norm * dws * i2h / s.r[m]; /* w_j dW/dr / r */
             const double *vj = ctx->vel + 3 * (size_t)s.j[m];
             const double vx = vi[0] - vj[0], vy = vi[1] - vj[1], vz = vi[2] - vj[2];
-            const double ex = s.dx[3 * m], ey = s.dx[3 * m + 1], ez = s.dx[3 * m + 2];
+            const double *sh = s.rng[s.ra[m]].shift, *xj = ctx->pos + 3 * (size_t)s.j[m];
+            const double ex = ctx->pos[3 * (size_t)k] - xj[0] - sh[0];
+            const double ey = ctx->pos[3 * (size_t)k + 1] - xj[1] - sh[1];
+            const double ez = ctx->pos[3 * (size_t)k + 2] - xj[2] - sh[2];
             dv += g * (vx * ex + vy * ey + vz * ez);
             cx += g * (vy * ez - vz * ey);
             cy += g * (vz * ex - vx * ez);
@@ -261,7 +269,7 @@ int disph_density_run(disph_ctx *ctx) {
     }
 #pragma omp critical(disph_density_err)
     if (itmax > itmax_all) itmax_all = itmax;
-    free(s.rng), free(s.r), free(s.w), free(s.dx), free(s.j);
+    free(s.rng), free(s.r), free(s.w), free(s.ra), free(s.j);
   }
   free(wts);
   if (bad_code != DISPH_OK) {

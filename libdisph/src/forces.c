@@ -29,86 +29,127 @@ typedef struct fout {
   double *acc, *dudt, *vsig;
 } fout;
 
-static inline void force_one(const fdata *fd, const disph_ctx *ctx, const disph_range *rng, int nr,
-                             size_t k, fout *o, const int GRADH, const int AV) {
-  const int dim = fd->dim, kt = fd->ktype;
-  const double *xi = fd->pos + 3 * k, *vi = fd->vel + 3 * k;
-  const double Hi2 = fd->H2[k], i2hi = fd->i2h[k], nrmi = fd->nrm[k];
-  const double Ai = fd->A[k], Ci = fd->C[k], ci = fd->cs[k], rhoi = fd->rho[k], Fi = fd->F[k];
-  const double Hi = sqrt(Hi2);
-  const double half_alpha = 0.5 * fd->alpha, beta = fd->beta;
-  double ax = 0, ay = 0, az = 0, du = 0, vsig = 2.0 * ci;
+typedef struct flist {
+  int *j, *ra;
+  double *r2;
+  int cap;
+} flist;
+
+static int flist_grow(flist *l, int need) {
+  if (need <= l->cap) return 0;
+  int c = l->cap ? l->cap : 512;
+  while (c < need) c *= 2;
+  int *j = realloc(l->j, (size_t)c * sizeof *j);
+  if (j) l->j = j;
+  int *ra = realloc(l->ra, (size_t)c * sizeof *ra);
+  if (ra) l->ra = ra;
+  double *r2 = realloc(l->r2, (size_t)c * sizeof *r2);
+  if (r2) l->r2 = r2;
+  if (!j || !ra || !r2) return -1;
+  l->cap = c;
+  return 0;
+}
+
+/* Pairs of particle k: j != i with r_ij < max(2h_i, 2h_j), compacted
+ * branch-free from the candidate ranges. */
+static int force_list(const fdata *fd, const disph_ctx *ctx, const disph_range *rng, int nr,
+                      size_t k, flist *l) {
+  const double *xi = fd->pos + 3 * k;
+  const double Hi2 = fd->H2[k], Hi = sqrt(Hi2);
+  int nl = 0;
   for (int a = 0; a < nr; a++) {
     const disph_range *rg = &rng[a];
     const disph_cell *c = &ctx->tree.cells[rg->cell];
     const double Rc = 2.0 * c->hmax > Hi ? 2.0 * c->hmax : Hi;
-    if (disph_box_dist2(c, xi, rg->shift, dim) >= Rc * Rc) continue;
+    if (disph_box_dist2(c, xi, rg->shift, fd->dim) >= Rc * Rc) continue;
+    if (flist_grow(l, nl + rg->count)) return -1;
     const double sx = xi[0] - rg->shift[0], sy = xi[1] - rg->shift[1], sz = xi[2] - rg->shift[2];
+    int *restrict jl = l->j, *restrict ral = l->ra;
+    double *restrict r2l = l->r2;
     for (int j = rg->start; j < rg->start + rg->count; j++) {
       const double dx = sx - fd->pos[3 * (size_t)j];
       const double dy = sy - fd->pos[3 * (size_t)j + 1];
       const double dz = sz - fd->pos[3 * (size_t)j + 2];
       const double r2 = dx * dx + dy * dy + dz * dz;
       const double Hj2 = fd->H2[j];
-      if (r2 >= (Hi2 > Hj2 ? Hi2 : Hj2) || r2 == 0.0) continue;
-      const double r = sqrt(r2), ir = 1.0 / r;
-      double w_, dwi, dwj;
-      disph_kernel_shape(kt, dim, r * i2hi, &w_, &dwi);
-      disph_kernel_shape(kt, dim, r * fd->i2h[j], &w_, &dwj);
-      const double gi = nrmi * dwi * ir, gj = fd->nrm[j] * dwj * ir; /* dW/dr / r */
-      const double vx = vi[0] - fd->vel[3 * (size_t)j];
-      const double vy = vi[1] - fd->vel[3 * (size_t)j + 1];
-      const double vz = vi[2] - fd->vel[3 * (size_t)j + 2];
-      const double vdx = vx * dx + vy * dy + vz * dz;
-      const double AB = Ai * fd->B[j];
-      double coef, gbar = 0.0;
-      if (GRADH) {
-        coef = AB * gi + Ci * fd->D[j] * gj;
-        du += AB * gi * vdx;
-      } else {
-        gbar = 0.5 * (gi + gj);
-        coef = (AB + Ci * fd->D[j]) * gbar;
-        du += AB * gbar * vdx;
-      }
-      const double w = vdx * ir;
-      const double cj = fd->cs[j];
-      const double vs = ci + cj - (w < 0 ? beta * w : 0.0);
-      if (vs > vsig) vsig = vs;
-      if (AV && w < 0) {
-        if (GRADH) gbar = 0.5 * (gi + gj);
-        const double Pi = -half_alpha * 0.5 * (Fi + fd->F[j]) * vs * w / (0.5 * (rhoi + fd->rho[j]));
-        const double mPi = fd->mass[j] * Pi * gbar;
-        coef += mPi;
-        du += 0.5 * mPi * vdx;
-      }
-      ax -= coef * dx;
-      ay -= coef * dy;
-      az -= coef * dz;
+      jl[nl] = j;
+      ral[nl] = a;
+      r2l[nl] = r2;
+      nl += (r2 < (Hi2 > Hj2 ? Hi2 : Hj2)) & (r2 > 0.0);
     }
   }
+  return nl;
+}
+
+#define FORCE_LOOP(KT, KD)                                                                     \
+  for (int m = 0; m < nl; m++) {                                                              \
+    const int j = l->j[m];                                                                    \
+    const double *sh = rng[l->ra[m]].shift;                                                   \
+    const double dx = xi[0] - sh[0] - fd->pos[3 * (size_t)j];                                 \
+    const double dy = xi[1] - sh[1] - fd->pos[3 * (size_t)j + 1];                             \
+    const double dz = xi[2] - sh[2] - fd->pos[3 * (size_t)j + 2];                             \
+    const double r = sqrt(l->r2[m]), ir = 1.0 / r;                                            \
+    double w_, dwi, dwj;                                                                      \
+    disph_kernel_shape(KT, KD, r * i2hi, &w_, &dwi);                                          \
+    disph_kernel_shape(KT, KD, r * fd->i2h[j], &w_, &dwj);                                    \
+    const double gi = nrmi * dwi * ir, gj = fd->nrm[j] * dwj * ir; /* dW/dr / r */           \
+    const double vx = vi[0] - fd->vel[3 * (size_t)j];                                         \
+    const double vy = vi[1] - fd->vel[3 * (size_t)j + 1];                                     \
+    const double vz = vi[2] - fd->vel[3 * (size_t)j + 2];                                     \
+    const double vdx = vx * dx + vy * dy + vz * dz;                                           \
+    const double AB = Ai * fd->B[j];                                                          \
+    const double gbar = 0.5 * (gi + gj);                                                      \
+    double coef;                                                                              \
+    if (GRADH) {                                                                              \
+      coef = AB * gi + Ci * fd->D[j] * gj;                                                    \
+      du += AB * gi * vdx;                                                                    \
+    } else {                                                                                  \
+      coef = (AB + Ci * fd->D[j]) * gbar;                                                     \
+      du += AB * gbar * vdx;                                                                  \
+    }                                                                                         \
+    const double w = vdx * ir;                                                                \
+    const double wneg = w < 0.0 ? w : 0.0;                                                    \
+    const double vs = ci + fd->cs[j] - beta * wneg;                                           \
+    vsig = vs > vsig ? vs : vsig;                                                             \
+    if (AV) { /* Pi_ij vanishes for receding pairs through wneg = 0 */                        \
+      const double Pi = -half_alpha * 0.5 * (Fi + fd->F[j]) * vs * wneg /                     \
+                        (0.5 * (rhoi + fd->rho[j]));                                          \
+      const double mPi = fd->mass[j] * Pi * gbar;                                             \
+      coef += mPi;                                                                            \
+      du += 0.5 * mPi * vdx;                                                                  \
+    }                                                                                         \
+    ax -= coef * dx;                                                                          \
+    ay -= coef * dy;                                                                          \
+    az -= coef * dz;                                                                          \
+  }
+
+static inline int force_one(const fdata *fd, const disph_ctx *ctx, const disph_range *rng, int nr,
+                            size_t k, fout *o, flist *l, const int GRADH, const int AV) {
+  const int nl = force_list(fd, ctx, rng, nr, k, l);
+  if (nl < 0) return -1;
+  const double *xi = fd->pos + 3 * k, *vi = fd->vel + 3 * k;
+  const double i2hi = fd->i2h[k], nrmi = fd->nrm[k];
+  const double Ai = fd->A[k], Ci = fd->C[k], ci = fd->cs[k], rhoi = fd->rho[k], Fi = fd->F[k];
+  const double half_alpha = 0.5 * fd->alpha, beta = fd->beta;
+  double ax = 0, ay = 0, az = 0, du = 0, vsig = 2.0 * ci;
+  DISPH_KERNEL_DISPATCH(fd->ktype, fd->dim, FORCE_LOOP);
   o->acc[3 * k] = ax;
   o->acc[3 * k + 1] = ay;
   o->acc[3 * k + 2] = az;
   o->dudt[k] = du;
   o->vsig[k] = vsig;
+  return 0;
 }
 
-static void force_gradh_av(const fdata *f, const disph_ctx *c, const disph_range *r, int nr,
-                           size_t k, fout *o) {
-  force_one(f, c, r, nr, k, o, 1, 1);
-}
-static void force_gradh(const fdata *f, const disph_ctx *c, const disph_range *r, int nr, size_t k,
-                        fout *o) {
-  force_one(f, c, r, nr, k, o, 1, 0);
-}
-static void force_avg_av(const fdata *f, const disph_ctx *c, const disph_range *r, int nr, size_t k,
-                         fout *o) {
-  force_one(f, c, r, nr, k, o, 0, 1);
-}
-static void force_avg(const fdata *f, const disph_ctx *c, const disph_range *r, int nr, size_t k,
-                      fout *o) {
-  force_one(f, c, r, nr, k, o, 0, 0);
-}
+#define FORCE_VARIANT(name, G, A)                                                             \
+  static int name(const fdata *f, const disph_ctx *c, const disph_range *r, int nr, size_t k, \
+                  fout *o, flist *l) {                                                        \
+    return force_one(f, c, r, nr, k, o, l, G, A);                                             \
+  }
+FORCE_VARIANT(force_gradh_av, 1, 1)
+FORCE_VARIANT(force_gradh, 1, 0)
+FORCE_VARIANT(force_avg_av, 0, 1)
+FORCE_VARIANT(force_avg, 0, 0)
 
 int disph_forces_run(disph_ctx *ctx) {
   const size_t n = ctx->n;
@@ -151,7 +192,7 @@ int disph_forces_run(disph_ctx *ctx) {
   memcpy(o.dudt, ctx->dudt, n * sizeof(double));
   memcpy(o.vsig, ctx->vsig, n * sizeof(double));
   memcpy(dt, ctx->dt, n * sizeof(double));
-  void (*fn)(const fdata *, const disph_ctx *, const disph_range *, int, size_t, fout *) =
+  int (*fn)(const fdata *, const disph_ctx *, const disph_range *, int, size_t, fout *, flist *) =
       gradh ? (av ? force_gradh_av : force_gradh) : (av ? force_avg_av : force_avg);
   const double g[3] = {ctx->param[DISPH_PARAM_EXT_ACC_X], dim > 1 ? ctx->param[DISPH_PARAM_EXT_ACC_Y] : 0,
                        dim > 2 ? ctx->param[DISPH_PARAM_EXT_ACC_Z] : 0};
@@ -161,6 +202,7 @@ int disph_forces_run(disph_ctx *ctx) {
   {
     disph_range *rng = NULL;
     int nr = 0, cr = 0;
+    flist fl = {NULL, NULL, NULL, 0};
 #pragma omp for schedule(dynamic, 4)
     for (int l = 0; l < ctx->tree.nleaves; l++) {
       const disph_cell *c = &ctx->tree.cells[ctx->tree.leaves[l]];
@@ -181,13 +223,17 @@ int disph_forces_run(disph_ctx *ctx) {
           o.dudt[k] = 0.0;
           o.vsig[k] = 2.0 * ctx->cs[k];
         } else {
-          fn(&fd, ctx, rng, nr, (size_t)k, &o);
+          if (fn(&fd, ctx, rng, nr, (size_t)k, &o, &fl)) {
+#pragma omp atomic write
+            nomem = 1;
+            break;
+          }
           for (int d = 0; d < 3; d++) o.acc[3 * (size_t)k + d] += g[d];
         }
         dt[k] = cfl * 2.0 * ctx->h[k] / o.vsig[k];
       }
     }
-    free(rng);
+    free(rng), free(fl.j), free(fl.ra), free(fl.r2);
   }
   free(buf);
   if (nomem) {

@@ -31,26 +31,23 @@ double disph_kernel_default_ngb(int type, int dim);
 void disph_kernel_eval(const disph_kernel_def *k, double r, double h, double *w,
                        double *dwdr, double *dwdh);
 
-/* Shape function w(s) and dw/ds on s in [0, 1); zero outside.  Inline for the
- * pair loops; one switch per call that the compiler hoists out of loops when
- * `type` is loop-invariant. */
+/* Shape function w(s) and dw/ds for s >= 0; both are zero for s >= 1.
+ * Branch-free (selects compile to blends), so loops over neighbours
+ * vectorise; `type` and `dim` are meant to be compile-time constants at the
+ * call sites in the pair loops (see DISPH_KERNEL_DISPATCH). */
 static inline void disph_kernel_shape(int type, int dim, double s, double *w, double *dw) {
-  if (s >= 1.0) {
-    *w = 0.0;
-    *dw = 0.0;
+  double t = 1.0 - s;
+  t = t > 0.0 ? t : 0.0;
+  switch (type) {
+  case 0: { /* cubic spline */
+    const double inner_w = 1.0 - 6.0 * s * s + 6.0 * s * s * s;
+    const double inner_d = -12.0 * s + 18.0 * s * s;
+    const double outer_w = 2.0 * t * t * t, outer_d = -6.0 * t * t;
+    const int in = s < 0.5;
+    *w = in ? inner_w : outer_w;
+    *dw = in ? inner_d : outer_d;
     return;
   }
-  const double t = 1.0 - s;
-  switch (type) {
-  case 0: /* cubic spline */
-    if (s < 0.5) {
-      *w = 1.0 - 6.0 * s * s + 6.0 * s * s * s;
-      *dw = -12.0 * s + 18.0 * s * s;
-    } else {
-      *w = 2.0 * t * t * t;
-      *dw = -6.0 * t * t;
-    }
-    return;
   case 1: /* Wendland C2 */
     if (dim == 1) {
       const double t2 = t * t;
@@ -86,5 +83,21 @@ static inline void disph_kernel_shape(int type, int dim, double s, double *w, do
     return;
   }
 }
+
+/* Instantiate STMT(TYPE, DIM1) with compile-time kernel type and a flag for
+ * D = 1 (the only dimension the Wendland shapes depend on). */
+#define DISPH_KERNEL_DISPATCH(type, dim, STMT)                                   \
+  do {                                                                           \
+    switch ((type) * 2 + ((dim) == 1)) {                                         \
+    case 0: STMT(0, 2); break;                                                   \
+    case 1: STMT(0, 1); break;                                                   \
+    case 2: STMT(1, 2); break;                                                   \
+    case 3: STMT(1, 1); break;                                                   \
+    case 4: STMT(2, 2); break;                                                   \
+    case 5: STMT(2, 1); break;                                                   \
+    case 6: STMT(3, 2); break;                                                   \
+    default: STMT(3, 1); break;                                                  \
+    }                                                                            \
+  } while (0)
 
 #endif

@@ -21,8 +21,8 @@
 #define H_MARGIN 1.1
 
 typedef struct scratch {
-  disph_range *rng;
-  int nr, cr;
+  disph_range *rng, *own; /* ranges of the group walk, of a particle's own walk */
+  int nr, cr, no, co;
   double *r, *w;
   int *j, *ra; /* neighbour index, and the range it came from (image shift) */
   int nl, cl;
@@ -48,13 +48,14 @@ static int grow_list(scratch *s, int need) {
 /* Neighbour list of particle k within radius R from the ranges in s
  * (branch-free compaction: every candidate is stored, the count advances only
  * for those inside R). */
-static int build_list(const disph_ctx *ctx, scratch *s, size_t k, double R, const double *wts) {
+static int build_list(const disph_ctx *ctx, scratch *s, const disph_range *rng, int nr, size_t k,
+                      double R, const double *wts) {
   const int dim = ctx->dim;
   const double *xi = ctx->pos + 3 * k;
   const double R2 = R * R;
   int nl = 0;
-  for (int a = 0; a < s->nr; a++) {
-    const disph_range *rg = &s->rng[a];
+  for (int a = 0; a < nr; a++) {
+    const disph_range *rg = &rng[a];
     const disph_cell *c = &ctx->tree.cells[rg->cell];
     if (disph_box_dist2(c, xi, rg->shift, dim) >= R2) continue;
     if (grow_list(s, nl + rg->count)) return -1;
@@ -124,10 +125,10 @@ int disph_density_run(disph_ctx *ctx) {
                             "ngb = %g is too small: the particle itself counts %g for kernel %s "
                             "in %dD",
                             N, G0, disph_kernel_name(ktype), dim);
-  /* 2h must stay below half the shortest periodic box length. */
+  /* 2h must stay below half the shortest periodic box length (minimum image). */
   double hlim = INFINITY;
   for (int d = 0; d < dim; d++)
-    if (ctx->periodic[d] && 0.25 * ctx->box_len[d] < hlim) hlim = 0.25 * ctx->box_len[d];
+    if (ctx->periodic[d] && 0.5 * ctx->box_len[d] < hlim) hlim = 0.5 * ctx->box_len[d];
 
   double *wts = malloc(n * sizeof *wts);
   dens_out o;
@@ -172,7 +173,8 @@ int disph_density_run(disph_ctx *ctx) {
         if (!ctx->active[k]) continue;
         const double wi = wts[k];
         double h = ctx->h[k], R = H_MARGIN * 2.0 * h;
-        if (build_list(ctx, &s, (size_t)k, R, wts)) {
+        const disph_range *cur = s.rng; /* ranges the list was built from */
+        if (build_list(ctx, &s, cur, s.nr, (size_t)k, R, wts)) {
           fail = 1;
           break;
         }
@@ -186,7 +188,10 @@ int disph_density_run(disph_ctx *ctx) {
           else hi = h;
           double hn;
           if (Y > 0) hn = h * exp(log(N / G) * X / Y);
-          else hn = 2.0 * h;
+          else hn = hi < INFINITY ? sqrt(h * hi) : 2.0 * h; /* no neighbour yet */
+          /* Grow by at most 2 per step (the list radius follows); shrink by at
+           * most 1024 (a far overshoot only costs bisection steps). */
+          hn = hn > 2.0 * h ? 2.0 * h : (hn < h / 1024.0 ? h / 1024.0 : hn);
           if (fabs(hn - h) <= tol * h && Y > 0) {
             ok = 1;
             break;
@@ -196,19 +201,20 @@ int disph_density_run(disph_ctx *ctx) {
             else hn = 2.0 * lo;
           }
           h = hn;
-          if (2.0 * h > hlim) {
+          if (2.0 * h >= hlim) {
             why = "needs 2h above half the periodic box";
             break;
           }
           if (2.0 * h > R) { /* outside the list: walk again for this particle */
             R = H_MARGIN * 2.0 * h;
-            s.nr = 0;
+            s.no = 0;
             const double *x = ctx->pos + 3 * (size_t)k;
-            if (disph_cells_walk(ctx, x, x, R, 0, &s.rng, &s.nr, &s.cr) ||
-                build_list(ctx, &s, (size_t)k, R, wts)) {
+            if (disph_cells_walk(ctx, x, x, R, 0, &s.own, &s.no, &s.co) ||
+                build_list(ctx, &s, s.own, s.no, (size_t)k, R, wts)) {
               fail = 1;
               break;
             }
+            cur = s.own;
           }
         }
         if (fail) break;
@@ -245,7 +251,7 @@ int disph_density_run(disph_ctx *ctx) {
             const double g = s.w[m] * norm * dws * i2h / s.r[m]; /* w_j dW/dr / r */
             const double *vj = ctx->vel + 3 * (size_t)s.j[m];
             const double vx = vi[0] - vj[0], vy = vi[1] - vj[1], vz = vi[2] - vj[2];
-            const double *sh = s.rng[s.ra[m]].shift, *xj = ctx->pos + 3 * (size_t)s.j[m];
+            const double *sh = cur[s.ra[m]].shift, *xj = ctx->pos + 3 * (size_t)s.j[m];
             const double ex = ctx->pos[3 * (size_t)k] - xj[0] - sh[0];
             const double ey = ctx->pos[3 * (size_t)k + 1] - xj[1] - sh[1];
             const double ez = ctx->pos[3 * (size_t)k + 2] - xj[2] - sh[2];
@@ -269,7 +275,7 @@ int disph_density_run(disph_ctx *ctx) {
     }
 #pragma omp critical(disph_density_err)
     if (itmax > itmax_all) itmax_all = itmax;
-    free(s.rng), free(s.r), free(s.w), free(s.ra), free(s.j);
+    free(s.rng), free(s.own), free(s.r), free(s.w), free(s.ra), free(s.j);
   }
   free(wts);
   if (bad_code != DISPH_OK) {

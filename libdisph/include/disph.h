@@ -138,7 +138,7 @@ enum disph_param {
   DISPH_PARAM_AV_ALPHA = 7,     /* viscosity alpha; 0 switches AV off  default 1 */
   DISPH_PARAM_AV_BETA = 8,      /* v_sig = c_i + c_j - beta w_ij   default 3     */
   DISPH_PARAM_AV_BALSARA = 9,   /* 0 or 1: Balsara switch (D >= 2) default 0     */
-  DISPH_PARAM_H_TOL = 10,       /* relative tolerance of h solve   default 1e-8  */
+  DISPH_PARAM_H_TOL = 10,       /* relative tolerance of h solve   default 1e-6  */
   DISPH_PARAM_H_MAX_ITER = 11,  /* iterations before NOT_CONVERGED default 100   */
   DISPH_PARAM_CFL = 12,         /* dt_i = CFL 2h_i / vsig_i        default 0.3   */
   DISPH_PARAM_C_FORCE = 13,     /* dt <= C_FORCE sqrt(2h / |a|)    default 0.25  */

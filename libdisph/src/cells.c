@@ -15,7 +15,8 @@
 
 #include "disph_internal.h"
 
-#define DISPH_LEAF_SIZE 12
+#define DISPH_LEAF_SIZE 8
+#define DISPH_GROUP_SIZE 32
 #define KEY_BITS 21
 
 /* Spread the low 21 bits of x so that they occupy every third bit. */
@@ -148,7 +149,7 @@ void disph_cells_refresh_h(disph_ctx *ctx) { update_boxes(ctx, 0); }
 
 void disph_cells_free(disph_tree *t) {
   free(t->cells);
-  free(t->leaves);
+  free(t->groups);
   memset(t, 0, sizeof *t);
 }
 
@@ -242,39 +243,53 @@ int disph_cells_build(disph_ctx *ctx) {
   rc = build(t, key, 0, (int)n, bits - 1) < 0 ? -1 : 0;
   free(key);
   if (rc == 0) {
-    int nl = 0;
-    for (int c = 0; c < t->ncells; c++) nl += t->cells[c].left < 0;
-    free(t->leaves);
-    t->leaves = malloc((size_t)nl * sizeof *t->leaves);
-    if (!t->leaves) rc = -1;
+    free(t->groups);
+    t->groups = malloc((size_t)t->ncells * sizeof *t->groups);
+    if (!t->groups) rc = -1;
     else {
-      t->nleaves = 0;
-      for (int c = 0; c < t->ncells; c++)
-        if (t->cells[c].left < 0) t->leaves[t->nleaves++] = c;
+      /* Groups: the largest cells with at most DISPH_GROUP_SIZE particles. */
+      int stack[128], sp = 0;
+      t->ngroups = 0;
+      stack[sp++] = 0;
+      while (sp) {
+        const disph_cell *c = &t->cells[stack[--sp]];
+        if (c->count <= DISPH_GROUP_SIZE || c->left < 0) {
+          t->groups[t->ngroups++] = (int)(c - t->cells);
+        } else {
+          stack[sp++] = c->right;
+          stack[sp++] = c->left;
+        }
+      }
     }
   }
   if (rc != 0) return disph_ctx_seterr(ctx, DISPH_ERR_NOMEM, "out of memory building cells");
   update_boxes(ctx, 1);
+  double *pa[3] = {ctx->px, ctx->py, ctx->pz};
+  for (int d = 0; d < 3; d++) {
+    if (!pa[d]) pa[d] = malloc(n * sizeof(double));
+    if (!pa[d]) {
+      for (int e = 0; e < 3; e++) free(pa[e]);
+      ctx->px = ctx->py = ctx->pz = NULL;
+      return disph_ctx_seterr(ctx, DISPH_ERR_NOMEM, "out of memory building cells");
+    }
+    for (size_t k = 0; k < n; k++) pa[d][k] = ctx->pos[3 * k + d];
+  }
+  ctx->px = pa[0], ctx->py = pa[1], ctx->pz = pa[2];
   return DISPH_OK;
 }
 
-/* Gap between intervals [a0,a1] and [b0+s, b1+s] on one axis, smallest over
- * the periodic images s in {-L, 0, L} (only 0 on an open axis). */
-static inline double axis_gap(double a0, double a1, double b0, double b1, double L, int per,
-                              double *best_shift) {
-  double best = INFINITY;
-  *best_shift = 0;
-  for (int im = per ? -1 : 0; im <= (per ? 1 : 0); im++) {
-    const double s = im * L;
-    double g = 0;
-    if (b0 + s > a1) g = b0 + s - a1;
-    else if (a0 > b1 + s) g = a0 - (b1 + s);
-    if (g < best) best = g, *best_shift = s;
-  }
-  return best;
+/* Gap between intervals [a0,a1] and [b0,b1] on one axis.  On a periodic axis
+ * of length L both lie in the box, and the gap between them on the circle is
+ * the minimum-image distance of their centres less both half-widths (exact:
+ * if the half-widths add up to L/2 or more, the arcs overlap). */
+static inline double axis_gap(double a0, double a1, double b0, double b1, double L, int per) {
+  double d = 0.5 * ((b0 + b1) - (a0 + a1));
+  if (per) d = d > 0.5 * L ? d - L : (d < -0.5 * L ? d + L : d); /* centres are in the box */
+  const double g = fabs(d) - 0.5 * ((a1 - a0) + (b1 - b0));
+  return g > 0 ? g : 0.0;
 }
 
-static int push_range(disph_range **out, int *nout, int *cap, int cell, int start, int count,
+static int push_range(disph_range **out, int *nout, int *cap, const disph_cell *c, int cell,
                       const double s[3]) {
   if (*nout == *cap) {
     int nc = *cap ? 2 * *cap : 256;
@@ -284,12 +299,15 @@ static int push_range(disph_range **out, int *nout, int *cap, int cell, int star
     *cap = nc;
   }
   disph_range *r = &(*out)[(*nout)++];
-  r->start = start;
-  r->count = count;
+  r->start = c->start;
+  r->count = c->count;
   r->cell = cell;
-  r->shift[0] = s[0];
-  r->shift[1] = s[1];
-  r->shift[2] = s[2];
+  for (int d = 0; d < 3; d++) {
+    r->shift[d] = s[d];
+    r->lo[d] = c->lo[d] + s[d];
+    r->hi[d] = c->hi[d] + s[d];
+  }
+  r->reach = 2.0 * c->hmax;
   return 0;
 }
 
@@ -304,10 +322,9 @@ int disph_cells_walk(const disph_ctx *ctx, const double lo[3], const double hi[3
     const disph_cell *c = &t->cells[ci];
     double Reff = R;
     if (use_hmax && 2.0 * c->hmax > Reff) Reff = 2.0 * c->hmax;
-    double d2 = 0, sh[3] = {0, 0, 0};
+    double d2 = 0;
     for (int d = 0; d < dim; d++) {
-      const double g = axis_gap(lo[d], hi[d], c->lo[d], c->hi[d], ctx->box_len[d],
-                                ctx->periodic[d], &sh[d]);
+      const double g = axis_gap(lo[d], hi[d], c->lo[d], c->hi[d], ctx->box_len[d], ctx->periodic[d]);
       d2 += g * g;
     }
     if (!(d2 < Reff * Reff)) continue;
@@ -337,7 +354,7 @@ int disph_cells_walk(const disph_ctx *ctx, const double lo[3], const double hi[3
       for (int b = 0; b < ns[1]; b++)
         for (int e = 0; e < ns[2]; e++) {
           const double s[3] = {shifts[0][a], shifts[1][b], shifts[2][e]};
-          if (push_range(out, nout, cap, ci, c->start, c->count, s)) return -1;
+          if (push_range(out, nout, cap, c, ci, s)) return -1;
         }
   }
   return 0;

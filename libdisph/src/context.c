@@ -26,7 +26,7 @@ static const param_def PARAMS[DISPH_NPARAM] = {
     {"av_alpha", 1, 0, 10, 0},
     {"av_beta", 3, 0, 10, 0},
     {"av_balsara", 0, 0, 1, 1},
-    {"h_tol", 1e-8, 1e-14, 0.1, 0},
+    {"h_tol", 1e-6, 1e-14, 0.1, 0},
     {"h_max_iter", 100, 1, 10000, 1},
     {"cfl", 0.3, 1e-6, 1, 0},
     {"c_force", 0.25, 1e-6, 10, 0},
@@ -84,7 +84,7 @@ DISPH_API disph_ctx *disph_ctx_create(void) {
 }
 
 void disph_ctx_free_state(disph_ctx *ctx) {
-  void *arrays[] = {ctx->order, ctx->rank, ctx->pos, ctx->vel, ctx->mass, ctx->u,
+  void *arrays[] = {ctx->px, ctx->py, ctx->pz, ctx->order, ctx->rank, ctx->pos, ctx->vel, ctx->mass, ctx->u,
                     ctx->h, ctx->flags, ctx->active, ctx->S, ctx->rho, ctx->P,
                     ctx->cs, ctx->f, ctx->nngb, ctx->divv, ctx->curlv, ctx->balsara,
                     ctx->acc, ctx->dudt, ctx->vsig, ctx->dt};
@@ -115,9 +115,14 @@ DISPH_API int disph_ctx_set_param(disph_ctx *ctx, int param, double value) {
                             d->name, value);
   if (ctx->param[param] != value) {
     ctx->param[param] = value;
-    if (param != DISPH_PARAM_NUM_THREADS && param != DISPH_PARAM_CFL &&
-        param != DISPH_PARAM_C_FORCE && param != DISPH_PARAM_C_ENERGY &&
-        param != DISPH_PARAM_U_FLOOR) {
+    /* Invalidate what depends on the parameter: the time-step coefficients
+     * other than CFL and the thread count leave computed fields valid. */
+    if (param == DISPH_PARAM_CFL || param == DISPH_PARAM_AV_ALPHA ||
+        param == DISPH_PARAM_AV_BETA || param == DISPH_PARAM_EXT_ACC_X ||
+        param == DISPH_PARAM_EXT_ACC_Y || param == DISPH_PARAM_EXT_ACC_Z) {
+      ctx->have_forces = 0;
+    } else if (param != DISPH_PARAM_NUM_THREADS && param != DISPH_PARAM_C_FORCE &&
+               param != DISPH_PARAM_C_ENERGY && param != DISPH_PARAM_U_FLOOR) {
       ctx->have_density = 0;
       ctx->have_forces = 0;
     }

@@ -50,26 +50,24 @@ static int grow_list(scratch *s, int need) {
  * for those inside R). */
 static int build_list(const disph_ctx *ctx, scratch *s, const disph_range *rng, int nr, size_t k,
                       double R, const double *wts) {
-  const int dim = ctx->dim;
   const double *xi = ctx->pos + 3 * k;
   const double R2 = R * R;
   int nl = 0;
   for (int a = 0; a < nr; a++) {
     const disph_range *rg = &rng[a];
-    const disph_cell *c = &ctx->tree.cells[rg->cell];
-    if (disph_box_dist2(c, xi, rg->shift, dim) >= R2) continue;
+    if (disph_range_dist2(rg, xi) >= R2) continue;
     if (grow_list(s, nl + rg->count)) return -1;
-    const double sx = xi[0] - rg->shift[0], sy = xi[1] - rg->shift[1], sz = xi[2] - rg->shift[2];
-    double *restrict r = s->r;
-    int *restrict jl = s->j;
-    for (int jj = rg->start; jj < rg->start + rg->count; jj++) {
-      const double *xj = ctx->pos + 3 * (size_t)jj;
-      const double dx = sx - xj[0], dy = sy - xj[1], dz = sz - xj[2];
-      const double r2 = dx * dx + dy * dy + dz * dz;
-      r[nl] = r2;
-      jl[nl] = jj;
-      s->ra[nl] = a;
-      nl += r2 < R2;
+    double *restrict r2 = s->r + nl; /* distances land after the kept entries */
+    disph_dist2_run(ctx, rg->start, rg->count, xi[0] - rg->shift[0], xi[1] - rg->shift[1],
+                    xi[2] - rg->shift[2], r2);
+    int *restrict jl = s->j, *restrict ral = s->ra;
+    double *restrict rl = s->r;
+    for (int m = 0; m < rg->count; m++) { /* branch-free compaction, in place */
+      const double d2 = r2[m];
+      rl[nl] = d2;
+      jl[nl] = rg->start + m;
+      ral[nl] = a;
+      nl += d2 < R2;
     }
   }
   for (int m = 0; m < nl; m++) {
@@ -161,8 +159,8 @@ int disph_density_run(disph_ctx *ctx) {
     memset(&s, 0, sizeof s);
     int itmax = 0;
 #pragma omp for schedule(dynamic, 4)
-    for (int l = 0; l < ctx->tree.nleaves; l++) {
-      const disph_cell *c = &ctx->tree.cells[ctx->tree.leaves[l]];
+    for (int l = 0; l < ctx->tree.ngroups; l++) {
+      const disph_cell *c = &ctx->tree.cells[ctx->tree.groups[l]];
       double Rg = 0;
       for (int k = c->start; k < c->start + c->count; k++)
         if (ctx->active[k] && H_MARGIN * 2.0 * ctx->h[k] > Rg) Rg = H_MARGIN * 2.0 * ctx->h[k];

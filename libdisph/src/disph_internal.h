@@ -36,8 +36,9 @@ typedef struct disph_cell {
 typedef struct disph_tree {
   disph_cell *cells;
   int ncells, cap;
-  int *leaves; /* indices of leaf cells, in curve order */
-  int nleaves;
+  int *groups; /* cells the pair loops run over (<= DISPH_GROUP_SIZE particles
+                  or a leaf), in curve order; they tile the particles */
+  int ngroups;
 } disph_tree;
 
 /* One candidate range found by a cell walk: sorted particles
@@ -45,6 +46,8 @@ typedef struct disph_tree {
 typedef struct disph_range {
   int start, count, cell;
   double shift[3];
+  double lo[3], hi[3]; /* the cell's box seen through shift */
+  double reach;        /* 2 hmax of the cell */
 } disph_range;
 
 struct disph_ctx {
@@ -56,6 +59,7 @@ struct disph_ctx {
   int *order;   /* order[k] = caller index of sorted particle k */
   int *rank;    /* rank[i]  = sorted position of caller particle i */
   double *pos, *vel, *mass, *u, *h;
+  double *px, *py, *pz; /* positions again, one array per axis (pair loops) */
   int32_t *flags;
   unsigned char *active; /* 1 if computed this pass */
   size_t nactive;        /* 0 = all */
@@ -99,16 +103,28 @@ void disph_cells_free(disph_tree *t);
 int disph_cells_walk(const disph_ctx *ctx, const double lo[3], const double hi[3], double R,
                      int use_hmax, disph_range **out, int *nout, int *cap);
 
-/* Squared distance from point x to the box of cell c seen through `shift`. */
-static inline double disph_box_dist2(const disph_cell *c, const double *x, const double *shift,
-                                     int dim) {
+/* Squared distance from point x to the (shifted) box of range r; unused
+ * axes are 0 for particles and boxes alike. */
+static inline double disph_range_dist2(const disph_range *r, const double *x) {
   double d2 = 0;
-  for (int d = 0; d < dim; d++) {
-    const double lo = c->lo[d] + shift[d], hi = c->hi[d] + shift[d];
-    const double g = x[d] < lo ? lo - x[d] : (x[d] > hi ? x[d] - hi : 0.0);
+  for (int d = 0; d < 3; d++) {
+    const double a = r->lo[d] - x[d], b = x[d] - r->hi[d];
+    const double g = a > 0 ? a : (b > 0 ? b : 0.0);
     d2 += g * g;
   }
   return d2;
+}
+
+/* Squared distances from (sx, sy, sz) to the particles [start, start+count)
+ * into r2 (contiguous per-axis arrays, so the loop vectorises). */
+static inline void disph_dist2_run(const disph_ctx *ctx, int start, int count, double sx, double sy,
+                                   double sz, double *restrict r2) {
+  const double *restrict x = ctx->px + start, *restrict y = ctx->py + start,
+                         *restrict z = ctx->pz + start;
+  for (int m = 0; m < count; m++) {
+    const double dx = sx - x[m], dy = sy - y[m], dz = sz - z[m];
+    r2[m] = dx * dx + dy * dy + dz * dz;
+  }
 }
 
 /* density.c, forces.c */

@@ -59,23 +59,21 @@ static int force_list(const fdata *fd, const disph_ctx *ctx, const disph_range *
   int nl = 0;
   for (int a = 0; a < nr; a++) {
     const disph_range *rg = &rng[a];
-    const disph_cell *c = &ctx->tree.cells[rg->cell];
-    const double Rc = 2.0 * c->hmax > Hi ? 2.0 * c->hmax : Hi;
-    if (disph_box_dist2(c, xi, rg->shift, fd->dim) >= Rc * Rc) continue;
+    const double Rc = rg->reach > Hi ? rg->reach : Hi;
+    if (disph_range_dist2(rg, xi) >= Rc * Rc) continue;
     if (flist_grow(l, nl + rg->count)) return -1;
-    const double sx = xi[0] - rg->shift[0], sy = xi[1] - rg->shift[1], sz = xi[2] - rg->shift[2];
+    double *restrict r2 = l->r2 + nl;
+    disph_dist2_run(ctx, rg->start, rg->count, xi[0] - rg->shift[0], xi[1] - rg->shift[1],
+                    xi[2] - rg->shift[2], r2);
     int *restrict jl = l->j, *restrict ral = l->ra;
-    double *restrict r2l = l->r2;
-    for (int j = rg->start; j < rg->start + rg->count; j++) {
-      const double dx = sx - fd->pos[3 * (size_t)j];
-      const double dy = sy - fd->pos[3 * (size_t)j + 1];
-      const double dz = sz - fd->pos[3 * (size_t)j + 2];
-      const double r2 = dx * dx + dy * dy + dz * dz;
-      const double Hj2 = fd->H2[j];
-      jl[nl] = j;
+    double *restrict rl = l->r2;
+    const double *restrict H2 = fd->H2 + rg->start;
+    for (int m = 0; m < rg->count; m++) { /* branch-free compaction, in place */
+      const double d2 = r2[m], Hj2 = H2[m];
+      rl[nl] = d2;
+      jl[nl] = rg->start + m;
       ral[nl] = a;
-      r2l[nl] = r2;
-      nl += (r2 < (Hi2 > Hj2 ? Hi2 : Hj2)) & (r2 > 0.0);
+      nl += (d2 < (Hi2 > Hj2 ? Hi2 : Hj2)) & (d2 > 0.0);
     }
   }
   return nl;
@@ -204,8 +202,8 @@ int disph_forces_run(disph_ctx *ctx) {
     int nr = 0, cr = 0;
     flist fl = {NULL, NULL, NULL, 0};
 #pragma omp for schedule(dynamic, 4)
-    for (int l = 0; l < ctx->tree.nleaves; l++) {
-      const disph_cell *c = &ctx->tree.cells[ctx->tree.leaves[l]];
+    for (int l = 0; l < ctx->tree.ngroups; l++) {
+      const disph_cell *c = &ctx->tree.cells[ctx->tree.groups[l]];
       double Rg = 0;
       for (int k = c->start; k < c->start + c->count; k++)
         if (ctx->active[k] && 2.0 * ctx->h[k] > Rg) Rg = 2.0 * ctx->h[k];

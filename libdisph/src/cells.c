@@ -209,14 +209,18 @@ int disph_cells_build(disph_ctx *ctx) {
     }
   }
   if (rc == 0) {
+    /* Results follow the particles only if some of them will survive the
+     * next pass (an active subset or caller-set ghost values); otherwise
+     * every result is recomputed and is not worth moving. */
+    const int keep = ctx->nactive > 0;
     double **d1[] = {&ctx->mass, &ctx->u, &ctx->h, &ctx->S, &ctx->rho, &ctx->P, &ctx->cs,
                      &ctx->f, &ctx->nngb, &ctx->divv, &ctx->curlv, &ctx->balsara,
                      &ctx->dudt, &ctx->vsig, &ctx->dt};
     double **d3[] = {&ctx->pos, &ctx->vel, &ctx->acc};
-    for (size_t i = 0; rc == 0 && i < sizeof d1 / sizeof d1[0]; i++)
-      rc = permute_d(d1[i], perm, n, 1);
-    for (size_t i = 0; rc == 0 && i < sizeof d3 / sizeof d3[0]; i++)
-      rc = permute_d(d3[i], perm, n, 3);
+    const size_t n1 = keep ? sizeof d1 / sizeof d1[0] : 3, n3 = keep ? 3 : 2;
+    for (size_t i = 0; rc == 0 && i < n1; i++) rc = permute_d(d1[i], perm, n, 1);
+    for (size_t i = 0; rc == 0 && i < n3; i++) rc = permute_d(d3[i], perm, n, 3);
+    if (!keep) ctx->have_density = ctx->have_forces = 0;
     if (rc == 0) {
       int32_t *fl = malloc(n * sizeof *fl);
       unsigned char *ac = malloc(n);

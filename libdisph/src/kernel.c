@@ -33,8 +33,8 @@ void disph_kernel_eval(const disph_kernel_def *k, double r, double h, double *w,
   const double H = 2.0 * h, iH = 1.0 / H;
   double norm = k->sigma;
   for (int d = 0; d < k->dim; d++) norm *= iH;
-  double ws, dws;
-  disph_kernel_shape(k->type, k->dim, r * iH, &ws, &dws);
+  double ws = 0, dws = 0;
+  if (r < H) disph_kernel_shape(k->type, k->dim, r / H, &ws, &dws); /* exactly 0 beyond 2h */
   const double W = norm * ws, dW = norm * dws * iH;
   if (w) *w = W;
   if (dwdr) *dwdr = dW;

@@ -198,11 +198,15 @@ int disph_density_run(disph_ctx *ctx) {
             if (hi < INFINITY) hn = lo > 0 ? sqrt(lo * hi) : 0.5 * hi;
             else hn = 2.0 * lo;
           }
-          h = hn;
-          if (2.0 * h >= hlim) {
-            why = "needs 2h above half the periodic box";
-            break;
+          if (2.0 * hn >= hlim) { /* approach the periodic limit, never cross it */
+            const double hmax = 0.5 * hlim * (1.0 - 1e-12);
+            if (lo >= hmax * (1.0 - tol)) {
+              why = "needs 2h above half the periodic box";
+              break;
+            }
+            hn = 0.5 * ((lo > h ? lo : h) + hmax);
           }
+          h = hn;
           if (2.0 * h > R) { /* outside the list: walk again for this particle */
             R = H_MARGIN * 2.0 * h;
             s.no = 0;

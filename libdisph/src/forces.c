@@ -18,9 +18,17 @@
 
 #include "disph_internal.h"
 
+/* What the pair loop reads of a neighbour, packed into one 128-byte record
+ * (two cache lines, one page) instead of fifteen separate arrays. */
+typedef struct jrec {
+  double x, y, z, vx, vy, vz;
+  double i2h, nrm; /* 1/(2h) and sigma/(2h)^(D+1): dW/dr = nrm w'(r i2h) */
+  double B, D, cs, rho, F, mass, A, C;
+} jrec;
+
 typedef struct fdata {
-  const double *pos, *vel, *mass, *cs, *rho, *F, *H2, *i2h, *nrm;
-  double *A, *B, *C, *D;
+  const jrec *J;
+  const double *pos, *H2;
   int ktype, dim;
   double alpha, beta;
 } fdata;
@@ -81,38 +89,35 @@ static int force_list(const fdata *fd, const disph_ctx *ctx, const disph_range *
 
 #define FORCE_LOOP(KT, KD)                                                                     \
   for (int m = 0; m < nl; m++) {                                                              \
-    const int j = l->j[m];                                                                    \
+    const jrec *pj = J + l->j[m];                                                             \
     const double *sh = rng[l->ra[m]].shift;                                                   \
-    const double dx = xi[0] - sh[0] - fd->pos[3 * (size_t)j];                                 \
-    const double dy = xi[1] - sh[1] - fd->pos[3 * (size_t)j + 1];                             \
-    const double dz = xi[2] - sh[2] - fd->pos[3 * (size_t)j + 2];                             \
+    const double dx = xs - sh[0] - pj->x;                                                     \
+    const double dy = ys - sh[1] - pj->y;                                                     \
+    const double dz = zs - sh[2] - pj->z;                                                     \
     const double r = sqrt(l->r2[m]), ir = 1.0 / r;                                            \
     double w_, dwi, dwj;                                                                      \
     disph_kernel_shape(KT, KD, r * i2hi, &w_, &dwi);                                          \
-    disph_kernel_shape(KT, KD, r * fd->i2h[j], &w_, &dwj);                                    \
-    const double gi = nrmi * dwi * ir, gj = fd->nrm[j] * dwj * ir; /* dW/dr / r */           \
-    const double vx = vi[0] - fd->vel[3 * (size_t)j];                                         \
-    const double vy = vi[1] - fd->vel[3 * (size_t)j + 1];                                     \
-    const double vz = vi[2] - fd->vel[3 * (size_t)j + 2];                                     \
+    disph_kernel_shape(KT, KD, r * pj->i2h, &w_, &dwj);                                       \
+    const double gi = nrmi * dwi * ir, gj = pj->nrm * dwj * ir; /* dW/dr / r */              \
+    const double vx = vxi - pj->vx, vy = vyi - pj->vy, vz = vzi - pj->vz;                     \
     const double vdx = vx * dx + vy * dy + vz * dz;                                           \
-    const double AB = Ai * fd->B[j];                                                          \
+    const double AB = Ai * pj->B;                                                             \
     const double gbar = 0.5 * (gi + gj);                                                      \
     double coef;                                                                              \
     if (GRADH) {                                                                              \
-      coef = AB * gi + Ci * fd->D[j] * gj;                                                    \
+      coef = AB * gi + Ci * pj->D * gj;                                                       \
       du += AB * gi * vdx;                                                                    \
     } else {                                                                                  \
-      coef = (AB + Ci * fd->D[j]) * gbar;                                                     \
+      coef = (AB + Ci * pj->D) * gbar;                                                        \
       du += AB * gbar * vdx;                                                                  \
     }                                                                                         \
     const double w = vdx * ir;                                                                \
     const double wneg = w < 0.0 ? w : 0.0;                                                    \
-    const double vs = ci + fd->cs[j] - beta * wneg;                                           \
+    const double vs = ci + pj->cs - beta * wneg;                                              \
     vsig = vs > vsig ? vs : vsig;                                                             \
     if (AV) { /* Pi_ij vanishes for receding pairs through wneg = 0 */                        \
-      const double Pi = -half_alpha * 0.5 * (Fi + fd->F[j]) * vs * wneg /                     \
-                        (0.5 * (rhoi + fd->rho[j]));                                          \
-      const double mPi = fd->mass[j] * Pi * gbar;                                             \
+      const double Pi = -half_alpha * 0.5 * (Fi + pj->F) * vs * wneg / (0.5 * (rhoi + pj->rho)); \
+      const double mPi = pj->mass * Pi * gbar;                                                \
       coef += mPi;                                                                            \
       du += 0.5 * mPi * vdx;                                                                  \
     }                                                                                         \
@@ -125,9 +130,10 @@ static inline int force_one(const fdata *fd, const disph_ctx *ctx, const disph_r
                             size_t k, fout *o, flist *l, const int GRADH, const int AV) {
   const int nl = force_list(fd, ctx, rng, nr, k, l);
   if (nl < 0) return -1;
-  const double *xi = fd->pos + 3 * k, *vi = fd->vel + 3 * k;
-  const double i2hi = fd->i2h[k], nrmi = fd->nrm[k];
-  const double Ai = fd->A[k], Ci = fd->C[k], ci = fd->cs[k], rhoi = fd->rho[k], Fi = fd->F[k];
+  const jrec *J = fd->J, *pi = J + k;
+  const double xs = pi->x, ys = pi->y, zs = pi->z, vxi = pi->vx, vyi = pi->vy, vzi = pi->vz;
+  const double i2hi = pi->i2h, nrmi = pi->nrm;
+  const double Ai = pi->A, Ci = pi->C, ci = pi->cs, rhoi = pi->rho, Fi = pi->F;
   const double half_alpha = 0.5 * fd->alpha, beta = fd->beta;
   double ax = 0, ay = 0, az = 0, du = 0, vsig = 2.0 * ci;
   DISPH_KERNEL_DISPATCH(fd->ktype, fd->dim, FORCE_LOOP);
@@ -156,35 +162,39 @@ int disph_forces_run(disph_ctx *ctx) {
   disph_kernel_def kd;
   disph_kernel_init(&kd, disph_ctx_ipar(ctx, DISPH_PARAM_KERNEL), dim);
   fdata fd;
-  fd.pos = ctx->pos, fd.vel = ctx->vel, fd.mass = ctx->mass, fd.cs = ctx->cs, fd.rho = ctx->rho;
-  fd.F = ctx->balsara;
+  fd.pos = ctx->pos;
   fd.ktype = kd.type, fd.dim = dim;
   fd.alpha = ctx->param[DISPH_PARAM_AV_ALPHA];
   fd.beta = ctx->param[DISPH_PARAM_AV_BETA];
   const int gradh = disph_ctx_ipar(ctx, DISPH_PARAM_GRADH);
   const int av = fd.alpha > 0;
-  double *buf = malloc(7 * n * sizeof(double));
+  jrec *J = malloc(n * sizeof *J);
+  double *buf = malloc(5 * n * sizeof(double));
   fout o;
   o.acc = malloc(3 * n * sizeof(double));
   o.dudt = malloc(n * sizeof(double));
   o.vsig = malloc(n * sizeof(double));
   double *dt = malloc(n * sizeof(double));
-  if (!buf || !o.acc || !o.dudt || !o.vsig || !dt) {
-    free(buf), free(o.acc), free(o.dudt), free(o.vsig), free(dt);
+  if (!J || !buf || !o.acc || !o.dudt || !o.vsig || !dt) {
+    free(J), free(buf), free(o.acc), free(o.dudt), free(o.vsig), free(dt);
     return disph_ctx_seterr(ctx, DISPH_ERR_NOMEM, "out of memory in the force pass");
   }
-  double *H2 = buf, *i2h = buf + n, *nrm = buf + 2 * n;
-  fd.A = buf + 3 * n, fd.B = buf + 4 * n, fd.C = buf + 5 * n, fd.D = buf + 6 * n;
-  fd.H2 = H2, fd.i2h = i2h, fd.nrm = nrm;
-  disph_coeffs cf = {fd.A, fd.B, fd.C, fd.D};
+  double *H2 = buf;
+  fd.H2 = H2, fd.J = J;
+  disph_coeffs cf = {buf + n, buf + 2 * n, buf + 3 * n, buf + 4 * n};
   for (size_t k = 0; k < n; k++) {
     const double ih = 0.5 / ctx->h[k];
     double nr = kd.sigma * ih;
     for (int d = 0; d < dim; d++) nr *= ih;
     H2[k] = 4.0 * ctx->h[k] * ctx->h[k];
-    i2h[k] = ih;
-    nrm[k] = nr; /* dW/dr = nrm w'(s) */
     sch->force_coeffs(ctx, k, &cf);
+    jrec *r = J + k;
+    r->x = ctx->pos[3 * k], r->y = ctx->pos[3 * k + 1], r->z = ctx->pos[3 * k + 2];
+    r->vx = ctx->vel[3 * k], r->vy = ctx->vel[3 * k + 1], r->vz = ctx->vel[3 * k + 2];
+    r->i2h = ih;
+    r->nrm = nr;
+    r->A = cf.A[k], r->B = cf.B[k], r->C = cf.C[k], r->D = cf.D[k];
+    r->cs = ctx->cs[k], r->rho = ctx->rho[k], r->F = ctx->balsara[k], r->mass = ctx->mass[k];
   }
   memcpy(o.acc, ctx->acc, 3 * n * sizeof(double));
   memcpy(o.dudt, ctx->dudt, n * sizeof(double));
@@ -234,6 +244,7 @@ int disph_forces_run(disph_ctx *ctx) {
     free(rng), free(fl.j), free(fl.ra), free(fl.r2);
   }
   free(buf);
+  free(J);
   if (nomem) {
     free(o.acc), free(o.dudt), free(o.vsig), free(dt);
     return disph_ctx_seterr(ctx, DISPH_ERR_NOMEM, "out of memory in the force pass");

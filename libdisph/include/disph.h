@@ -242,9 +242,12 @@ DISPH_API void disph_ctx_free(disph_ctx *ctx);
 /** disph_ctx_set_param() : set parameter `param` (enum disph_param).
  *  Returns DISPH_ERR_PARAM for an unknown id or a value outside
  *  disph_param_bounds() (or not whole for an integer parameter); the old value
- *  is kept.  Changing a parameter invalidates computed fields (DISPH_ERR_STATE
- *  until the density is computed again); changing DIM, the box or periodicity
- *  requires disph_set_particles() again.  Since 0.1 */
+ *  is kept.  A change invalidates what depends on it (reading it gives
+ *  DISPH_ERR_STATE until recomputed): CFL, AV_ALPHA, AV_BETA and EXT_ACC_*
+ *  invalidate the force-pass fields; C_FORCE, C_ENERGY, U_FLOOR and
+ *  NUM_THREADS invalidate nothing; every other parameter invalidates the
+ *  density and force fields.  Changing DIM, the box or periodicity requires
+ *  disph_set_particles() again.  Since 0.1 */
 DISPH_API int disph_ctx_set_param(disph_ctx *ctx, int param, double value);
 /** disph_ctx_get_param() : current value into *value.  Since 0.1 */
 DISPH_API int disph_ctx_get_param(const disph_ctx *ctx, int param, double *value);

@@ -222,7 +222,7 @@ int disph_density_run(disph_ctx *ctx) {
         if (fail) break;
         if (it > itmax) itmax = it;
         if (!ok) {
-#pragma omp critical(disph_density_err)
+#pragma omp critical
           {
             const long ci = ctx->order[k];
             if (bad < 0 || ci < bad) {
@@ -268,14 +268,14 @@ int disph_density_run(disph_ctx *ctx) {
         }
       }
       if (fail) {
-#pragma omp critical(disph_density_err)
+#pragma omp critical
         {
           bad_code = DISPH_ERR_NOMEM;
           snprintf(bad_msg, sizeof bad_msg, "out of memory in the density pass");
         }
       }
     }
-#pragma omp critical(disph_density_err)
+#pragma omp critical
     if (itmax > itmax_all) itmax_all = itmax;
     free(s.rng), free(s.own), free(s.r), free(s.w), free(s.ra), free(s.j);
   }

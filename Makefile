@@ -109,7 +109,10 @@ demo: lib venv
 	DISPH_LIBRARY=$(CURDIR)/$(BUILD)/libdisph.so $(VENV)/bin/python examples/python/demo.py --out demo_out
 
 install: lib
-	install -d $(DESTDIR)$(LIBDIR) $(DESTDIR)$(INCLUDEDIR)
+	install -d $(DESTDIR)$(LIBDIR) $(DESTDIR)$(INCLUDEDIR) $(DESTDIR)$(LIBDIR)/pkgconfig
+	sed -e 's|@PREFIX@|$(PREFIX)|' -e 's|@LIBDIR@|$(LIBDIR)|' -e 's|@INCLUDEDIR@|$(INCLUDEDIR)|' \
+	    -e 's|@VERSION@|$(VERSION)|' -e 's|@OMPFLAG@|$(if $(filter 1,$(OPENMP)),-fopenmp,)|' \
+	    libdisph/disph.pc.in > $(DESTDIR)$(LIBDIR)/pkgconfig/disph.pc
 	install -m 644 libdisph/include/disph.h $(DESTDIR)$(INCLUDEDIR)/
 	install -m 755 $(SOLIB) $(DESTDIR)$(LIBDIR)/
 	install -m 644 $(STLIB) $(DESTDIR)$(LIBDIR)/
@@ -117,7 +120,7 @@ install: lib
 	ln -sf libdisph.so.$(VERSION) $(DESTDIR)$(LIBDIR)/libdisph.so
 
 uninstall:
-	rm -f $(DESTDIR)$(INCLUDEDIR)/disph.h $(DESTDIR)$(LIBDIR)/libdisph.*
+	rm -f $(DESTDIR)$(INCLUDEDIR)/disph.h $(DESTDIR)$(LIBDIR)/libdisph.* $(DESTDIR)$(LIBDIR)/pkgconfig/disph.pc
 
 clean:
 	rm -rf $(BUILD) build-asan

@@ -1,0 +1,74 @@
+"""disph -- Python interface to libdisph (standard SPH and DISPH).
+
+Main entry points:
+
+* :class:`disph.Context` -- one C context: parameters, particles, density,
+  forces, leapfrog steps (thin, validated, Pythonic).
+* :mod:`disph.scenes` -- the standard test set-ups (Sod, hydrostatic square,
+  Kelvin-Helmholtz, Rayleigh-Taylor, Sedov-Taylor, blob) as :class:`Scene`.
+* :class:`disph.Simulation` -- runs a scene to t_end with snapshots,
+  a progress bar and a per-step conservation log (conserved.csv).
+* :mod:`disph.exact` (Riemann solver), :mod:`disph.sedov` (Sedov-Taylor),
+  :mod:`disph.snapshot` (SWIFT/GADGET HDF5), :mod:`disph.analysis`.
+* ``python -m disph run|plot|scenes`` -- the command line.
+
+The shared library is found via ``$DISPH_LIBRARY``, the in-tree
+``build/libdisph.so``, the package directory, then the system; its ABI
+version is checked at import.
+"""
+from ._ffi import EXPECTED_ABI, HEADER_PATH, LIBRARY_PATH, CDEF, CDEF_FUNCTIONS, ffi, lib
+from .errors import (
+    DisphError,
+    DisphValueError,
+    DisphTypeError,
+    DisphMemoryError,
+    DisphStateError,
+    DisphConvergenceError,
+    DisphUnsupportedError,
+    DisphNonPhysicalError,
+)
+from .core import (
+    Context,
+    version_number,
+    version_string,
+    abi_version,
+    build_info,
+    status_string,
+    param_id,
+    param_name,
+    param_info,
+    param_bounds,
+    param_default,
+    scheme_id,
+    scheme_name,
+    kernel_id,
+    kernel_name,
+    field_id,
+    field_name,
+    field_components,
+    PARAM_IDS,
+    PARAM_NAMES,
+    FIELD_IDS,
+    FIELD_NAMES,
+    STAT_IDS,
+    SCHEME_IDS,
+    KERNEL_IDS,
+    FLAG_FIXED,
+)
+from .scenes import Scene, SCENES, get_scene
+from .simulation import Simulation
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "Context", "Simulation", "Scene", "SCENES", "get_scene",
+    "DisphError", "DisphValueError", "DisphTypeError", "DisphMemoryError",
+    "DisphStateError", "DisphConvergenceError", "DisphUnsupportedError", "DisphNonPhysicalError",
+    "version_number", "version_string", "abi_version", "build_info", "status_string",
+    "param_id", "param_name", "param_info", "param_bounds", "param_default",
+    "scheme_id", "scheme_name", "kernel_id", "kernel_name",
+    "field_id", "field_name", "field_components",
+    "PARAM_IDS", "PARAM_NAMES", "FIELD_IDS", "FIELD_NAMES", "STAT_IDS", "SCHEME_IDS",
+    "KERNEL_IDS", "FLAG_FIXED", "EXPECTED_ABI", "HEADER_PATH", "LIBRARY_PATH", "CDEF",
+    "CDEF_FUNCTIONS", "ffi", "lib",
+]

@@ -1,0 +1,167 @@
+"""Diagnostics used by the tests, examples and plots.
+
+* :func:`sod_l1` -- L1 density error against the exact Riemann solution.
+* :func:`square_shape` -- shape measures of the hydrostatic square.
+* :func:`kh_mode_amplitude` -- McNally et al. (2012) KH mode amplitude.
+* :func:`fit_growth_rate` -- exponential growth rate of a time series.
+* :func:`blob_surviving_fraction` -- Agertz et al. (2007) cloud mass.
+* :func:`radial_profile` -- binned radial profiles (Sedov).
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from .exact import sod_tube_solution
+
+
+def sod_l1(pos, rho, mass, t, meta, field="rho", vel=None, p=None, x_range=None):
+    """L1 error of a Sod run: sum_i |f_i - f_exact(x_i)| dx_i with the
+    particle's extent dx_i = m_i / rho_i, i.e. the integral of |f - f_exact|
+    over x (in 3D: particles are binned by x; dx_i = m_i/(rho_i A), A the
+    cross-section, so the result is again per unit length).
+
+    field: 'rho', 'v' (needs vel) or 'p' (needs p).  x_range restricts the
+    integral (default: the whole periodic tube)."""
+    x = np.asarray(pos)[:, 0]
+    rho = np.asarray(rho)
+    mass = np.asarray(mass)
+    rho_ex, v_ex, p_ex = sod_tube_solution(x, t, meta)
+    if field == "rho":
+        num, ex = rho, rho_ex
+    elif field == "v":
+        num, ex = np.asarray(vel)[:, 0], v_ex
+    elif field == "p":
+        num, ex = np.asarray(p), p_ex
+    else:
+        raise ValueError(field)
+    dx = mass / rho
+    area = meta.get("cross_section", 1.0)
+    if x_range is not None:
+        sel = (x >= x_range[0]) & (x < x_range[1])
+    else:
+        sel = np.ones_like(x, dtype=bool)
+    return float(np.sum(np.abs(num - ex)[sel] * dx[sel]) / area)
+
+
+def convex_hull(points):
+    """Convex hull (counter-clockwise vertices) of 2D points, Andrew's monotone chain."""
+    pts = np.unique(np.asarray(points, dtype=float)[:, :2], axis=0)
+    if len(pts) < 3:
+        return pts
+
+    def cross(o, a, b):
+        return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
+
+    lower, upper = [], []
+    for p in pts:
+        while len(lower) >= 2 and cross(lower[-2], lower[-1], p) <= 0:
+            lower.pop()
+        lower.append(tuple(p))
+    for p in pts[::-1]:
+        while len(upper) >= 2 and cross(upper[-2], upper[-1], p) <= 0:
+            upper.pop()
+        upper.append(tuple(p))
+    return np.array(lower[:-1] + upper[:-1])
+
+
+def polygon_area(v):
+    x, y = v[:, 0], v[:, 1]
+    return 0.5 * abs(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1)))
+
+
+def square_shape(pos, centre=(0.0, 0.0), n_bins=72):
+    """Shape measures of a set of 2D points that started as an axis-aligned
+    square (the dense particles of the hydrostatic square test).
+
+    Returns a dict with
+      'squareness' -- convex-hull area / area of the bounding box (1 for an
+                      axis-aligned square, pi/4 = 0.785 for a disc);
+      'corner_ratio' -- mean outer radius in the diagonal directions over the
+                      mean outer radius along the axes (sqrt(2) = 1.414 for a
+                      square, 1 for a disc);
+      'hull_area', 'bbox_area'."""
+    p = np.asarray(pos, dtype=float)[:, :2] - np.asarray(centre)[:2]
+    hull = convex_hull(p)
+    ha = polygon_area(hull)
+    bbox = (p[:, 0].max() - p[:, 0].min()) * (p[:, 1].max() - p[:, 1].min())
+    r = np.hypot(p[:, 0], p[:, 1])
+    th = np.mod(np.arctan2(p[:, 1], p[:, 0]), 2 * np.pi)
+    # outer radius per angular bin, approximated by the 98th percentile so a
+    # single stray particle does not dominate
+    edges = np.linspace(0, 2 * np.pi, n_bins + 1)
+    idx = np.minimum(np.digitize(th, edges) - 1, n_bins - 1)
+    rout = np.array([np.percentile(r[idx == k], 98) if np.any(idx == k) else np.nan
+                     for k in range(n_bins)])
+    centres = 0.5 * (edges[1:] + edges[:-1])
+    ang = np.mod(centres, np.pi / 2)  # 0 along axes, pi/4 diagonal
+    diag = np.abs(ang - np.pi / 4) < np.pi / 16
+    axis = (ang < np.pi / 16) | (ang > np.pi / 2 - np.pi / 16)
+    corner = np.nanmean(rout[diag]) / np.nanmean(rout[axis])
+    return {"squareness": ha / bbox, "corner_ratio": float(corner), "hull_area": ha,
+            "bbox_area": bbox}
+
+
+def kh_mode_amplitude(pos, vel, mass, rho, wavelength=0.5, y_interfaces=(0.25, 0.75)):
+    """Amplitude of the seeded KH mode (McNally, Lyra & Passy 2012, eqs. 10-13):
+    with d_i = exp(-k |y_i - y_I|) for the nearer interface y_I, weights
+    dV_i = m_i / rho_i,
+      s = sum v_y sin(kx) d dV,  c = sum v_y cos(kx) d dV,  D = sum d dV,
+      M = 2 sqrt(s^2 + c^2) / D.
+    The upper interface gets the same weighting (its mode has the same sign
+    of v_y in this set-up)."""
+    p = np.asarray(pos)
+    v = np.asarray(vel)
+    k = 2 * np.pi / wavelength
+    x, y = p[:, 0], p[:, 1]
+    y1, y2 = y_interfaces
+    dist = np.where(y < 0.5 * (y1 + y2), np.abs(y - y1), np.abs(y - y2))
+    d = np.exp(-k * dist)
+    dV = np.asarray(mass) / np.asarray(rho)
+    vy = v[:, 1]
+    s = np.sum(vy * np.sin(k * x) * d * dV)
+    c = np.sum(vy * np.cos(k * x) * d * dV)
+    D = np.sum(d * dV)
+    return float(2 * np.hypot(s, c) / D)
+
+
+def fit_growth_rate(t, a, t_min=None, t_max=None):
+    """Least-squares slope of ln a(t) over [t_min, t_max] (the e-folding rate)."""
+    t = np.asarray(t, dtype=float)
+    a = np.asarray(a, dtype=float)
+    sel = np.ones_like(t, dtype=bool)
+    if t_min is not None:
+        sel &= t >= t_min
+    if t_max is not None:
+        sel &= t <= t_max
+    sel &= a > 0
+    if sel.sum() < 2:
+        return float("nan")
+    slope, _ = np.polyfit(t[sel], np.log(a[sel]), 1)
+    return float(slope)
+
+
+def blob_surviving_fraction(rho, u, mass, meta):
+    """Mass fraction of the cloud with rho > 0.64 rho_cloud and
+    u < 0.9 u_wind (T < 0.9 T_wind) -- Agertz et al. 2007."""
+    rho = np.asarray(rho)
+    u = np.asarray(u)
+    mass = np.asarray(mass)
+    lo, hi = meta["cloud_index"]
+    m_cloud0 = mass[lo:hi].sum()
+    sel = (rho > 0.64 * meta["rho_cloud"]) & (u < 0.9 * meta["u_wind"])
+    return float(mass[sel].sum() / m_cloud0)
+
+
+def radial_profile(pos, values, centre=(0.0, 0.0, 0.0), bins=50, r_max=None, box=None):
+    """(r_centres, mean value per bin) about a centre, minimum image in a periodic box."""
+    d = np.asarray(pos, dtype=float) - np.asarray(centre)
+    if box is not None:
+        L = np.asarray(box[1]) - np.asarray(box[0])
+        d -= L * np.round(d / L)
+    r = np.linalg.norm(d, axis=1)
+    r_max = r_max or r.max()
+    edges = np.linspace(0, r_max, bins + 1)
+    idx = np.digitize(r, edges) - 1
+    vals = np.asarray(values)
+    mean = np.array([vals[idx == k].mean() if np.any(idx == k) else np.nan for k in range(bins)])
+    return 0.5 * (edges[1:] + edges[:-1]), mean

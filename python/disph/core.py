@@ -1,0 +1,688 @@
+"""The Pythonic interface to one libdisph context (STYLE items 17-19).
+
+>>> import numpy as np, disph
+>>> ctx = disph.Context(scheme="disph", kernel="cubic", dim=2, gamma=5/3,
+...                     box=1.0, periodic=True)
+>>> ctx.set_particles(pos, vel, mass, u, h)          # doctest: +SKIP
+>>> d = ctx.density()                                 # doctest: +SKIP
+>>> acc, dudt = ctx.forces()                          # doctest: +SKIP
+
+Arrays are validated here before they reach C: dtype float64 (integer and
+lower-precision float arrays are converted with a copy, anything else is a
+:class:`~disph.errors.DisphTypeError`), shape ``(n, 3)`` for vectors (also
+``(n, dim)`` in 1D/2D, padded with zeros) and ``(n,)`` for scalars (a Python
+scalar broadcasts for mass, u and h), C-contiguous, finite, and positive where
+the header requires it.  The caller's arrays are never modified; every output
+is a new array.
+"""
+from __future__ import annotations
+
+import numbers
+
+import numpy as np
+
+from . import errors as _err
+from ._ffi import cstr, enum_values, ffi, lib
+
+# ---------------------------------------------------------------------------
+# Name tables built from the cdef enums and the library's own name functions.
+# ---------------------------------------------------------------------------
+
+
+def _strip(enum_name, prefix):
+    return enum_name[len(prefix):].lower() if enum_name.startswith(prefix) else enum_name.lower()
+
+
+PARAM_IDS = {}  # name -> id
+for _v, _n in sorted(enum_values("disph_param").items()):
+    _name = cstr(lib.disph_param_name(_v)) or _strip(_n, "DISPH_PARAM_")
+    PARAM_IDS[_name] = _v
+    PARAM_IDS.setdefault(_strip(_n, "DISPH_PARAM_"), _v)
+PARAM_NAMES = {v: k for k, v in reversed(list(PARAM_IDS.items()))}  # id -> canonical name
+for _v in enum_values("disph_param"):
+    _c = cstr(lib.disph_param_name(_v))
+    if _c:
+        PARAM_NAMES[_v] = _c
+
+#: convenience spellings accepted by Context(...) and set_param
+PARAM_ALIASES = {
+    "alpha": "av_alpha",
+    "beta": "av_beta",
+    "balsara": "av_balsara",
+    "threads": "num_threads",
+    "n_ngb": "ngb",
+    "cfl": "cfl",
+}
+
+FIELD_IDS = {}
+for _v, _n in sorted(enum_values("disph_field").items()):
+    _name = cstr(lib.disph_field_name(_v)) or _strip(_n, "DISPH_FIELD_")
+    FIELD_IDS[_name] = _v
+    FIELD_IDS.setdefault(_strip(_n, "DISPH_FIELD_"), _v)
+FIELD_NAMES = {}
+for _v in enum_values("disph_field"):
+    FIELD_NAMES[_v] = cstr(lib.disph_field_name(_v)) or _strip(enum_values("disph_field")[_v], "DISPH_FIELD_")
+FIELD_COMPONENTS = {v: int(lib.disph_field_components(v)) for v in FIELD_NAMES}
+
+STAT_IDS = {_strip(n, "DISPH_STAT_"): v for v, n in sorted(enum_values("disph_stat").items())}
+
+SCHEME_IDS = {}
+for _v, _n in sorted(enum_values("disph_scheme").items()):
+    SCHEME_IDS[cstr(lib.disph_scheme_name(_v)) or _strip(_n, "DISPH_SCHEME_")] = _v
+KERNEL_IDS = {}
+for _v, _n in sorted(enum_values("disph_kernel").items()):
+    KERNEL_IDS[cstr(lib.disph_kernel_name(_v)) or _strip(_n, "DISPH_KERNEL_")] = _v
+KERNEL_ALIASES = {"cubic_spline": "cubic", "m4": "cubic", "c2": "wendland_c2", "c4": "wendland_c4",
+                  "c6": "wendland_c6", "wendlandc2": "wendland_c2", "wendlandc4": "wendland_c4",
+                  "wendlandc6": "wendland_c6"}
+
+FLAG_FIXED = int(lib.DISPH_FLAG_FIXED)
+
+# Fields the density pass produces (returned by Context.density()).
+DENSITY_FIELDS = ("h", "rho", "q", "p", "cs", "gradh", "nngb", "balsara", "divv", "curlv")
+# Fields given to disph_set_particles (readable back with Context.get()).
+INPUT_FIELDS = ("pos", "vel", "mass", "u", "h")
+_POSITIVE = {"mass", "u", "h"}
+
+del _v, _n, _name
+
+
+# ---------------------------------------------------------------------------
+# Library-level information (functions that take no context)
+# ---------------------------------------------------------------------------
+
+
+def version_number():
+    """DISPH_VERSION_NUMBER of the loaded library (e.g. 100 for 0.1.0)."""
+    return int(lib.disph_version_number())
+
+
+def version_string():
+    """'MAJOR.MINOR.PATCH' of the loaded library."""
+    return cstr(lib.disph_version_string())
+
+
+def abi_version():
+    return int(lib.disph_abi_version())
+
+
+def build_info():
+    """Compiler, flags and OpenMP state of the loaded library."""
+    return cstr(lib.disph_build_info())
+
+
+def status_string(code):
+    """Generic text for a libdisph status code."""
+    return cstr(lib.disph_status_string(int(code)))
+
+
+def param_id(name):
+    """Numeric id of a parameter given by name (or alias), or an int id."""
+    if isinstance(name, numbers.Integral) and not isinstance(name, bool):
+        if int(name) not in PARAM_NAMES:
+            raise _err.DisphValueError(_err.ERR_PARAM, "unknown parameter id %d" % name)
+        return int(name)
+    key = str(name).lower()
+    key = PARAM_ALIASES.get(key, key)
+    try:
+        return PARAM_IDS[key]
+    except KeyError:
+        raise _err.DisphValueError(
+            _err.ERR_PARAM,
+            "unknown parameter %r; known: %s" % (name, ", ".join(sorted(PARAM_NAMES.values()))),
+        ) from None
+
+
+def param_name(param):
+    """The library's name of a parameter id ('gamma', 'av_alpha', ...)."""
+    return cstr(lib.disph_param_name(int(param_id(param))))
+
+
+def param_info(param):
+    """{'id', 'name', 'lo', 'hi', 'is_integer', 'default'} of a parameter."""
+    pid = param_id(param)
+    lo = ffi.new("double *")
+    hi = ffi.new("double *")
+    isint = ffi.new("int *")
+    _check_static(lib.disph_param_bounds(pid, lo, hi, isint), "disph_param_bounds(%d)" % pid)
+    dflt = ffi.new("double *")
+    _check_static(lib.disph_param_default(pid, dflt), "disph_param_default(%d)" % pid)
+    return {"id": pid, "name": param_name(pid), "lo": lo[0], "hi": hi[0],
+            "is_integer": bool(isint[0]), "default": dflt[0]}
+
+
+def param_bounds(param):
+    """(lo, hi, is_integer) of a parameter."""
+    i = param_info(param)
+    return i["lo"], i["hi"], i["is_integer"]
+
+
+def param_default(param):
+    return param_info(param)["default"]
+
+
+def scheme_id(scheme):
+    if isinstance(scheme, numbers.Integral) and not isinstance(scheme, bool):
+        if cstr(lib.disph_scheme_name(int(scheme))) is None:
+            raise _err.DisphValueError(_err.ERR_PARAM, "unknown scheme id %d" % scheme)
+        return int(scheme)
+    key = str(scheme).lower()
+    if key not in SCHEME_IDS:
+        raise _err.DisphValueError(
+            _err.ERR_PARAM, "unknown scheme %r; known: %s" % (scheme, ", ".join(SCHEME_IDS))
+        )
+    return SCHEME_IDS[key]
+
+
+def scheme_name(scheme):
+    return cstr(lib.disph_scheme_name(scheme_id(scheme)))
+
+
+def kernel_id(kernel):
+    if isinstance(kernel, numbers.Integral) and not isinstance(kernel, bool):
+        if cstr(lib.disph_kernel_name(int(kernel))) is None:
+            raise _err.DisphValueError(_err.ERR_PARAM, "unknown kernel id %d" % kernel)
+        return int(kernel)
+    key = str(kernel).lower().replace("-", "_")
+    key = KERNEL_ALIASES.get(key, key)
+    if key not in KERNEL_IDS:
+        raise _err.DisphValueError(
+            _err.ERR_PARAM, "unknown kernel %r; known: %s" % (kernel, ", ".join(KERNEL_IDS))
+        )
+    return KERNEL_IDS[key]
+
+
+def kernel_name(kernel):
+    return cstr(lib.disph_kernel_name(kernel_id(kernel)))
+
+
+def field_id(field):
+    if isinstance(field, numbers.Integral) and not isinstance(field, bool):
+        if int(field) not in FIELD_NAMES:
+            raise _err.DisphValueError(_err.ERR_INVALID_ARG, "unknown field id %d" % field)
+        return int(field)
+    key = str(field).lower()
+    if key not in FIELD_IDS:
+        raise _err.DisphValueError(
+            _err.ERR_INVALID_ARG,
+            "unknown field %r; known: %s" % (field, ", ".join(FIELD_NAMES.values())),
+        )
+    return FIELD_IDS[key]
+
+
+def field_name(field):
+    return cstr(lib.disph_field_name(field_id(field)))
+
+
+def field_components(field):
+    """3 for vector fields, 1 for scalars."""
+    return int(lib.disph_field_components(field_id(field)))
+
+
+def _check_static(rc, what):
+    if rc != _err.OK:
+        raise _err.error_for(rc, "%s failed: %s" % (what, status_string(rc)))
+
+
+# ---------------------------------------------------------------------------
+# Array validation
+# ---------------------------------------------------------------------------
+
+
+def _first_bad(a, mask):
+    idx = np.argwhere(mask)[0]
+    return tuple(int(i) for i in idx)
+
+
+def as_double_array(name, a, n=None, vector=False, dim=3, positive=False, allow_scalar=False):
+    """Validate/convert one particle array; returns a float64 C-contiguous
+    array that is either the caller's own (untouched) or a private copy.
+
+    Raises DisphTypeError (dtype) or DisphValueError (shape, contiguity,
+    non-finite or non-positive values), naming the field and particle index.
+    """
+    if a is None:
+        raise _err.DisphValueError(_err.ERR_INVALID_ARG, "%s is required (got None)" % name)
+    if np.isscalar(a) or (isinstance(a, np.ndarray) and a.ndim == 0):
+        if not allow_scalar or n is None:
+            raise _err.DisphValueError(
+                _err.ERR_INVALID_ARG, "%s must be an array of shape %s, got a scalar"
+                % (name, "(n, 3)" if vector else "(n,)"))
+        arr = np.asarray(a)
+        _check_dtype(name, arr)
+        arr = np.full(n, float(arr), dtype=np.float64)
+    else:
+        if not isinstance(a, np.ndarray):
+            try:
+                a = np.asarray(a)
+            except Exception as e:  # ragged lists etc.
+                raise _err.DisphValueError(_err.ERR_INVALID_ARG, "%s: not an array (%s)" % (name, e))
+        _check_dtype(name, a)
+        if not a.flags.c_contiguous:
+            raise _err.DisphValueError(
+                _err.ERR_INVALID_ARG,
+                "%s is not C-contiguous (a strided view such as a slice or transpose); "
+                "pass np.ascontiguousarray(%s)" % (name, name))
+        arr = a
+        if vector:
+            if arr.ndim != 2 or arr.shape[1] not in (3, dim):
+                want = "(n, 3)" if dim == 3 else "(n, 3) or (n, %d)" % dim
+                raise _err.DisphValueError(
+                    _err.ERR_INVALID_ARG, "%s must have shape %s, got %s" % (name, want, arr.shape))
+        else:
+            if arr.ndim != 1:
+                raise _err.DisphValueError(
+                    _err.ERR_INVALID_ARG, "%s must have shape (n,), got %s" % (name, arr.shape))
+        if n is not None and arr.shape[0] != n:
+            raise _err.DisphValueError(
+                _err.ERR_INVALID_ARG,
+                "%s has %d rows, expected n = %d (the length of pos)" % (name, arr.shape[0], n))
+        if arr.dtype != np.float64:
+            arr = arr.astype(np.float64)  # a copy: the caller's array is left alone
+        if vector and arr.shape[1] != 3:
+            full = np.zeros((arr.shape[0], 3))
+            full[:, : arr.shape[1]] = arr
+            arr = full
+    if arr.shape[0] == 0:
+        raise _err.DisphValueError(_err.ERR_INVALID_ARG, "%s is empty (n = 0)" % name)
+    finite = np.isfinite(arr)
+    if not finite.all():
+        idx = _first_bad(arr, ~finite)
+        val = arr[idx]
+        if vector:
+            raise _err.DisphValueError(
+                _err.ERR_INVALID_ARG,
+                "%s[%d] is %s (component %s)" % (name, idx[0], _fmt(val), "xyz"[idx[1]]))
+        raise _err.DisphValueError(_err.ERR_INVALID_ARG, "%s[%d] is %s" % (name, idx[0], _fmt(val)))
+    if positive:
+        bad = ~(arr > 0)
+        if bad.any():
+            i = _first_bad(arr, bad)[0]
+            raise _err.DisphValueError(
+                _err.ERR_INVALID_ARG, "%s[%d] = %r must be > 0" % (name, i, float(arr[i])))
+    return arr
+
+
+def _fmt(v):
+    if np.isnan(v):
+        return "nan"
+    return "inf" if v > 0 else "-inf"
+
+
+def _check_dtype(name, a):
+    k = a.dtype.kind
+    if k == "f" or k in "iu":
+        return
+    raise _err.DisphTypeError(
+        _err.ERR_INVALID_ARG,
+        "%s has dtype %s; a real floating-point or integer array is required (float64 is used)"
+        % (name, a.dtype))
+
+
+def _as_flags(flags, n):
+    a = np.asarray(flags)
+    if a.dtype.kind == "b":
+        a = a.astype(np.int32) * FLAG_FIXED
+    if a.dtype.kind not in "iu":
+        raise _err.DisphTypeError(
+            _err.ERR_INVALID_ARG, "flags must be an integer array (int32 bit field), got %s" % a.dtype)
+    if a.ndim != 1 or a.shape[0] != n:
+        raise _err.DisphValueError(
+            _err.ERR_INVALID_ARG, "flags must have shape (%d,), got %s" % (n, a.shape))
+    if not a.flags.c_contiguous:
+        raise _err.DisphValueError(
+            _err.ERR_INVALID_ARG, "flags is not C-contiguous; pass np.ascontiguousarray(flags)")
+    if a.dtype != np.int32:
+        if a.size and (a.min() < np.iinfo(np.int32).min or a.max() > np.iinfo(np.int32).max):
+            raise _err.DisphValueError(_err.ERR_INVALID_ARG, "flags do not fit in int32")
+        a = a.astype(np.int32)
+    return a
+
+
+def _cdouble(a):
+    """const double * for an input array (no copy; C never writes it)."""
+    return ffi.cast("const double *", ffi.from_buffer(a))
+
+
+# ---------------------------------------------------------------------------
+# Context
+# ---------------------------------------------------------------------------
+
+
+class Context:
+    """One libdisph context: parameters, particles and computed fields.
+
+    Parameters
+    ----------
+    scheme : "disph" or "ssph"
+    kernel : "cubic", "wendland_c2", "wendland_c4", "wendland_c6"
+    dim : 1, 2 or 3
+    gradh : bool, grad-h correction terms
+    ngb : target neighbour number within 2h (None: the library's default for
+        the kernel and dimension)
+    gamma, alpha, beta : adiabatic index, AV alpha, AV beta (v_sig = c_i + c_j - beta w)
+    balsara : Balsara switch (D >= 2)
+    box : None (library default [0,1)^3), a float L (box [0, L) on every axis),
+        or (lo, hi), each a sequence of up to 3 numbers
+    periodic : bool (every axis < dim) or a per-axis sequence
+    threads : OpenMP threads, 0 = OpenMP default
+    **params : any other parameter by its library name (h_tol, cfl, c_force,
+        c_energy, u_floor, ext_acc_y, ...)
+    """
+
+    def __init__(self, scheme="disph", kernel="cubic", dim=3, gradh=True, ngb=None,
+                 gamma=5.0 / 3.0, alpha=1.0, beta=3.0, balsara=False, box=None,
+                 periodic=False, threads=0, **params):
+        ptr = lib.disph_ctx_create()
+        if ptr == ffi.NULL:
+            raise _err.DisphMemoryError(_err.ERR_NOMEM, "disph_ctx_create: out of memory")
+        self._ptr = ffi.gc(ptr, lib.disph_ctx_free)
+        self._n = 0
+        self._flags = None
+        self._active = None
+        self._density_current = False
+        self.set_param("dim", dim)
+        self.set_param("scheme", scheme)
+        self.set_param("kernel", kernel)
+        self.set_param("gradh", bool(gradh))
+        if ngb is not None:
+            self.set_param("ngb", ngb)
+        self.set_param("gamma", gamma)
+        self.set_param("av_alpha", alpha)
+        self.set_param("av_beta", beta)
+        self.set_param("av_balsara", bool(balsara))
+        self.set_param("num_threads", threads)
+        if box is not None:
+            self.set_box(box)
+        self.set_periodic(periodic)
+        for k, v in params.items():
+            self.set_param(k, v)
+
+    # -- lifetime -----------------------------------------------------------
+    def close(self):
+        """Free the C context now (also done by garbage collection)."""
+        if self._ptr is not None:
+            ffi.release(self._ptr)  # runs disph_ctx_free
+            self._ptr = None
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+        return False
+
+    @property
+    def closed(self):
+        return self._ptr is None
+
+    def _p(self):
+        if self._ptr is None:
+            raise _err.DisphStateError(_err.ERR_STATE, "the context is closed")
+        return self._ptr
+
+    def _check(self, rc, what):
+        if rc != _err.OK:
+            msg = cstr(lib.disph_ctx_last_error(self._ptr)) if self._ptr is not None else ""
+            if not msg:
+                msg = status_string(rc)
+            raise _err.error_for(rc, "%s: %s" % (what, msg))
+
+    def last_error(self):
+        """The C library's message for the last failed call ('' after a success)."""
+        return cstr(lib.disph_ctx_last_error(self._p()))
+
+    # -- parameters ---------------------------------------------------------
+    def set_param(self, name, value):
+        """Set a parameter by name ('gamma', 'av_alpha', aliases 'alpha', ...).
+        'scheme' and 'kernel' also take names; booleans become 0/1."""
+        pid = param_id(name)
+        pname = PARAM_NAMES[pid]
+        if pid == PARAM_IDS.get("scheme") and isinstance(value, str):
+            value = scheme_id(value)
+        elif pid == PARAM_IDS.get("kernel") and isinstance(value, str):
+            value = kernel_id(value)
+        if isinstance(value, (bool, np.bool_)):
+            value = 1.0 if value else 0.0
+        try:
+            v = float(value)
+        except (TypeError, ValueError):
+            raise _err.DisphValueError(
+                _err.ERR_PARAM, "parameter %s needs a number, got %r" % (pname, value)) from None
+        self._check(lib.disph_ctx_set_param(self._p(), pid, v), "set_param(%s, %r)" % (pname, value))
+        self._density_current = False
+
+    def get_param(self, name):
+        """Current value of a parameter (a float)."""
+        pid = param_id(name)
+        out = ffi.new("double *")
+        self._check(lib.disph_ctx_get_param(self._p(), pid, out), "get_param(%s)" % PARAM_NAMES[pid])
+        return out[0]
+
+    def params(self):
+        """{name: value} of every parameter."""
+        return {name: self.get_param(pid) for pid, name in sorted(PARAM_NAMES.items())}
+
+    def set_params(self, **params):
+        for k, v in params.items():
+            self.set_param(k, v)
+
+    def set_box(self, box):
+        """box: float L ([0, L) on every axis) or (lo, hi) sequences (up to 3)."""
+        if np.isscalar(box):
+            lo, hi = [0.0] * 3, [float(box)] * 3
+        else:
+            lo, hi = box
+            lo = np.atleast_1d(np.asarray(lo, dtype=float))
+            hi = np.atleast_1d(np.asarray(hi, dtype=float))
+            if lo.shape != hi.shape or lo.ndim != 1 or not 1 <= lo.size <= 3:
+                raise _err.DisphValueError(
+                    _err.ERR_PARAM, "box must be L or (lo, hi) with up to 3 components each")
+        for ax, (a, b) in enumerate(zip(lo, hi)):
+            c = "xyz"[ax]
+            # set in an order that keeps min < max at every moment
+            if float(a) >= self.get_param("box_max_" + c):
+                self.set_param("box_max_" + c, b)
+                self.set_param("box_min_" + c, a)
+            else:
+                self.set_param("box_min_" + c, a)
+                self.set_param("box_max_" + c, b)
+
+    def set_periodic(self, periodic):
+        """periodic: bool (every axis < dim) or a per-axis sequence of bools."""
+        dim = int(self.get_param("dim"))
+        if np.isscalar(periodic):
+            flags = [bool(periodic) and ax < dim for ax in range(3)]
+        else:
+            flags = [bool(p) for p in periodic] + [False] * (3 - len(periodic))
+            if len(flags) > 3:
+                raise _err.DisphValueError(_err.ERR_PARAM, "periodic has more than 3 axes")
+        for ax in range(3):
+            self.set_param("periodic_" + "xyz"[ax], flags[ax])
+
+    @property
+    def box(self):
+        lo = np.array([self.get_param("box_min_" + c) for c in "xyz"])
+        hi = np.array([self.get_param("box_max_" + c) for c in "xyz"])
+        return lo, hi
+
+    @property
+    def periodic(self):
+        return tuple(bool(self.get_param("periodic_" + c)) for c in "xyz")
+
+    @property
+    def dim(self):
+        return int(self.get_param("dim"))
+
+    @property
+    def scheme(self):
+        return cstr(lib.disph_scheme_name(int(self.get_param("scheme"))))
+
+    @property
+    def kernel(self):
+        return cstr(lib.disph_kernel_name(int(self.get_param("kernel"))))
+
+    @property
+    def n(self):
+        return self._n
+
+    def __len__(self):
+        return self._n
+
+    def __repr__(self):
+        if self._ptr is None:
+            return "<disph.Context (closed)>"
+        return "<disph.Context scheme=%s kernel=%s dim=%d n=%d>" % (
+            self.scheme, self.kernel, self.dim, self._n)
+
+    # -- particles ----------------------------------------------------------
+    def set_particles(self, pos, vel=None, mass=None, u=None, h=None, flags=None):
+        """Copy n particles into the context (vel None = at rest).
+
+        mass, u and h may be scalars (the same value for every particle).
+        flags: optional int32 bit field (DISPH_FLAG_FIXED = wall) or bools.
+        """
+        dim = self.dim
+        pos_a = as_double_array("pos", pos, vector=True, dim=dim)
+        n = pos_a.shape[0]
+        vel_a = None if vel is None else as_double_array("vel", vel, n, vector=True, dim=dim)
+        mass_a = as_double_array("mass", mass, n, positive=True, allow_scalar=True)
+        u_a = as_double_array("u", u, n, positive=True, allow_scalar=True)
+        h_a = as_double_array("h", h, n, positive=True, allow_scalar=True)
+        flags_a = None if flags is None else _as_flags(flags, n)
+        rc = lib.disph_set_particles(
+            self._p(), n, _cdouble(pos_a), ffi.NULL if vel_a is None else _cdouble(vel_a),
+            _cdouble(mass_a), _cdouble(u_a), _cdouble(h_a))
+        self._check(rc, "set_particles")
+        self._n = n
+        self._flags = np.zeros(n, dtype=np.int32)
+        self._active = None
+        self._density_current = False
+        if flags_a is not None:
+            self.set_flags(flags_a)
+
+    def set_field(self, field, data):
+        """Overwrite one per-particle field ('pos', 'vel', 'mass', 'u', 'h', or a
+        density output for inactive particles; 'flags' takes integers)."""
+        fid = field_id(field)
+        name = FIELD_NAMES[fid]
+        self._need_particles()
+        if fid == FIELD_IDS.get("flags"):
+            return self.set_flags(data)
+        vec = FIELD_COMPONENTS[fid] == 3
+        a = as_double_array(name, data, self._n, vector=vec, dim=self.dim,
+                            positive=name in _POSITIVE, allow_scalar=not vec)
+        self._check(lib.disph_set_field(self._p(), fid, self._n, _cdouble(a)), "set_field(%s)" % name)
+        self._density_current = False
+
+    def set_flags(self, flags):
+        """Per-particle int32 flags; bit DISPH_FLAG_FIXED (1) marks a wall particle
+        that neither moves nor changes u.  Booleans are taken as FIXED."""
+        self._need_particles()
+        a = _as_flags(flags, self._n)
+        fid = FIELD_IDS["flags"]
+        rc = lib.disph_set_field_i32(self._p(), fid, self._n, ffi.cast("const int32_t *", ffi.from_buffer(a)))
+        self._check(rc, "set_field_i32(flags)")
+        self._flags = a.copy()
+        self._density_current = False
+
+    def set_active(self, idx=None):
+        """Restrict computation to the listed particle indices (None/empty = all)."""
+        self._need_particles()
+        if idx is None or len(idx) == 0:
+            self._check(lib.disph_set_active(self._p(), 0, ffi.NULL), "set_active(all)")
+            self._active = None
+        else:
+            a = np.asarray(idx)
+            if a.dtype.kind not in "iu" or a.ndim != 1:
+                raise _err.DisphTypeError(_err.ERR_INVALID_ARG, "idx must be a 1-d integer array")
+            if a.min() < 0 or a.max() >= self._n:
+                raise _err.DisphValueError(
+                    _err.ERR_INVALID_ARG, "active index out of range [0, %d)" % self._n)
+            a = np.ascontiguousarray(a, dtype=np.uintp)
+            rc = lib.disph_set_active(self._p(), a.size, ffi.cast("const size_t *", ffi.from_buffer(a)))
+            self._check(rc, "set_active")
+            self._active = a.astype(np.int64)
+        self._density_current = False
+
+    def _need_particles(self):
+        if self._n == 0:
+            raise _err.DisphStateError(_err.ERR_STATE, "no particles: call set_particles() first")
+
+    # -- compute ------------------------------------------------------------
+    def compute_density(self):
+        """Run the density pass (solve h; rho, q, P, c_s, grad-h, ...)."""
+        self._need_particles()
+        self._check(lib.disph_compute_density(self._p()), "compute_density")
+        self._density_current = True
+
+    def compute_forces(self):
+        """Run the force pass (needs a current density pass)."""
+        self._need_particles()
+        self._check(lib.disph_compute_forces(self._p()), "compute_forces")
+
+    def density(self):
+        """Density pass; returns {field: new array} for h, rho, q, p, cs, gradh,
+        nngb (and balsara, divv, curlv where the library provides them)."""
+        self.compute_density()
+        out = {}
+        for name in DENSITY_FIELDS:
+            if name not in FIELD_IDS:
+                continue
+            try:
+                out[name] = self.get(name)
+            except _err.DisphStateError:
+                pass  # not produced with these parameters
+        return out
+
+    def forces(self):
+        """(acc (n,3), dudt (n,)) -- runs the density pass first if needed."""
+        if not self._density_current:
+            self.compute_density()
+        self.compute_forces()
+        return self.get("acc"), self.get("dudt")
+
+    def get(self, field):
+        """A new array holding one field ('pos', 'rho', 'acc', ...; see
+        disph.FIELD_NAMES).  With an active list, inactive entries are NaN."""
+        fid = field_id(field)
+        self._need_particles()
+        if fid == FIELD_IDS.get("flags"):
+            return self._flags.copy()
+        ncomp = FIELD_COMPONENTS[fid]
+        out = np.full((self._n, 3) if ncomp == 3 else self._n, np.nan)
+        buf = ffi.from_buffer("double[]", out, require_writable=True)
+        self._check(lib.disph_get_field(self._p(), fid, self._n, buf), "get_field(%s)" % FIELD_NAMES[fid])
+        return out
+
+    def particles(self):
+        """{'pos', 'vel', 'mass', 'u', 'h', 'flags'}: the current state."""
+        d = {name: self.get(name) for name in INPUT_FIELDS}
+        d["flags"] = self._flags.copy()
+        return d
+
+    def step(self, dt_max):
+        """One KDK leapfrog step with the global time step
+        min(dt_max, Courant, force, energy limits); returns the dt taken."""
+        self._need_particles()
+        dt_max = float(dt_max)
+        if not (dt_max > 0 and np.isfinite(dt_max)):
+            raise _err.DisphValueError(_err.ERR_INVALID_ARG, "dt_max = %r must be finite and > 0" % dt_max)
+        dt = ffi.new("double *")
+        self._check(lib.disph_step(self._p(), dt_max, dt), "step")
+        self._density_current = True  # the step ends with a density + force pass
+        return dt[0]
+
+    def stat(self, name):
+        """One run statistic by name ('time', 'steps', 'ekin', ...)."""
+        key = str(name).lower()
+        if key not in STAT_IDS:
+            raise _err.DisphValueError(
+                _err.ERR_INVALID_ARG, "unknown statistic %r; known: %s" % (name, ", ".join(STAT_IDS)))
+        out = ffi.new("double *")
+        self._check(lib.disph_get_stat(self._p(), STAT_IDS[key], out), "get_stat(%s)" % key)
+        return out[0]
+
+    def stats(self):
+        """{name: value} of every run statistic (time, steps, ekin, etherm, ...)."""
+        return {name: self.stat(name) for name in STAT_IDS}

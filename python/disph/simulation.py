@@ -1,0 +1,211 @@
+"""Running a scene to t_end: snapshots, progress bar, conservation log.
+
+>>> sim = disph.Simulation(disph.scenes.sod_1d(), scheme="disph", out_dir="out")
+>>> sim.run()                                           # doctest: +SKIP
+
+Each step is one ``disph_step`` (KDK leapfrog, global time step, in C); the
+requested output times are hit exactly by passing ``dt_max = t_out - t``.
+After every step a row ``step,time,dt,mass,mom_x,mom_y,mom_z,ekin,etherm,
+epot_ext,etot`` (from ``disph_get_stat``; etot = ekin + etherm + epot_ext)
+goes to ``conserved.csv``, so drift is visible while the run goes on.
+"""
+from __future__ import annotations
+
+import csv
+import math
+import os
+import time as _time
+
+import numpy as np
+
+from . import snapshot as _snap
+from .core import Context
+from .scenes import Scene
+
+CSV_COLUMNS = ("step", "time", "dt", "mass", "mom_x", "mom_y", "mom_z", "ekin", "etherm",
+               "epot_ext", "etot")
+
+
+class Simulation:
+    """Run a :class:`~disph.scenes.Scene` (or explicit particles) with libdisph.
+
+    Parameters
+    ----------
+    scene : Scene, or None with pos/vel/mass/u/h/dim/... given explicitly
+    scheme, kernel, threads : passed to the Context
+    out_dir : where snapshot_NNNN.hdf5 and conserved.csv go (None: nothing
+        is written, the log is kept in memory in ``history``)
+    output_times : times to write snapshots at (default: the scene's
+        suggestions); snapshot_0000 is the initial state and t_end is always
+        written
+    t_end : overrides the scene's end time
+    dt_max : upper bound on every step
+    progress : show a tqdm bar (simulated time, step count, steps/s)
+    params : extra library parameters (override the scene's)
+    """
+
+    def __init__(self, scene=None, *, scheme="disph", kernel="cubic", threads=0, out_dir=None,
+                 output_times=None, t_end=None, dt_max=math.inf, progress=True, snapshots=True,
+                 pos=None, vel=None, mass=None, u=None, h=None, flags=None, dim=None, box=None,
+                 periodic=False, name="custom", metadata=None, params=None, **more_params):
+        if scene is None:
+            if pos is None or mass is None or u is None or h is None or dim is None:
+                raise ValueError("give a scene or pos, mass, u, h and dim")
+            pos = np.asarray(pos, dtype=float)
+            n = pos.shape[0]
+            if box is None:
+                lo, hi = np.zeros(3), np.ones(3)
+            elif np.isscalar(box):
+                lo, hi = np.zeros(3), np.full(3, float(box))
+            else:
+                lo, hi = (np.resize(np.asarray(b, dtype=float), 3) for b in box)
+            per = (tuple(bool(periodic) and a < dim for a in range(3)) if np.isscalar(periodic)
+                   else tuple(periodic) + (False,) * (3 - len(periodic)))
+            scene = Scene(name=name, dim=int(dim), pos=pos,
+                          vel=np.zeros((n, 3)) if vel is None else np.asarray(vel, dtype=float),
+                          mass=np.broadcast_to(np.asarray(mass, dtype=float), (n,)).copy(),
+                          u=np.broadcast_to(np.asarray(u, dtype=float), (n,)).copy(),
+                          h=np.broadcast_to(np.asarray(h, dtype=float), (n,)).copy(),
+                          params={}, t_end=float(t_end) if t_end is not None else 1.0,
+                          box=(lo, hi), periodic=per, flags=flags, metadata=metadata or {})
+        self.scene = scene
+        self.scheme = scheme
+        self.kernel = kernel
+        self.t_end = float(t_end if t_end is not None else scene.t_end)
+        over = dict(params or {})
+        over.update(more_params)
+        self.ctx = scene.make_context(scheme=scheme, kernel=kernel, threads=threads, **over)
+        self.out_dir = out_dir
+        self.dt_max = float(dt_max)
+        self.progress = progress
+        self.snapshots = snapshots and out_dir is not None
+        if output_times is None:
+            output_times = [t for t in scene.output_times() if t < self.t_end] + [self.t_end]
+        # the final state is always written
+        self.output_times = sorted(set(float(t) for t in output_times if 0 < t <= self.t_end)
+                                   | {self.t_end})
+        self.history = []
+        self.snapshot_files = []
+        self.wall_seconds = 0.0
+        self._csv_file = None
+        self._csv = None
+        self._snap_index = 0
+        if out_dir is not None:
+            os.makedirs(out_dir, exist_ok=True)
+
+    # -- state --------------------------------------------------------------
+    @property
+    def time(self):
+        return self.ctx.stat("time")
+
+    @property
+    def steps(self):
+        return int(self.ctx.stat("steps"))
+
+    def conserved(self):
+        """The current conservation row (a dict with CSV_COLUMNS)."""
+        s = self.ctx.stats()
+        row = {"step": int(s["steps"]), "time": s["time"], "dt": s["last_dt"] if s["steps"] > 0 else 0.0,
+               "mass": s["mass"], "mom_x": s["mom_x"], "mom_y": s["mom_y"], "mom_z": s["mom_z"],
+               "ekin": s["ekin"], "etherm": s["etherm"], "epot_ext": s["epot_ext"]}
+        row["etot"] = row["ekin"] + row["etherm"] + row["epot_ext"]
+        return row
+
+    def _log(self):
+        row = self.conserved()
+        self.history.append(row)
+        if self._csv is not None:
+            self._csv.writerow(["%d" % row["step"]] + ["%.17g" % row[c] for c in CSV_COLUMNS[1:]])
+        return row
+
+    def write_snapshot(self, path=None):
+        """Write the current state (SWIFT layout) and return the path."""
+        if path is None:
+            path = os.path.join(self.out_dir, "snapshot_%04d.hdf5" % self._snap_index)
+            self._snap_index += 1
+        fields = _snap.fields_from_context(self.ctx)
+        meta = dict(self.scene.metadata)
+        meta["t_end"] = self.t_end
+        _snap.write_snapshot(
+            path, fields, time=self.time, dim=self.scene.dim, box=self.scene.box,
+            periodic=self.scene.periodic, scheme=self.ctx.scheme, kernel=self.ctx.kernel,
+            params=self.ctx.params(), step=self.steps, scene=self.scene.name, metadata=meta)
+        self.snapshot_files.append(path)
+        return path
+
+    def history_array(self):
+        """The conservation log as {column: array}."""
+        return {c: np.array([r[c] for r in self.history]) for c in CSV_COLUMNS}
+
+    # -- running ------------------------------------------------------------
+    def run(self, t_end=None, callback=None):
+        """Step to t_end (default: the simulation's), writing the snapshots
+        due on the way.  callback(sim) is called after every step."""
+        t_end = self.t_end if t_end is None else float(t_end)
+        if self.out_dir is not None and self._csv_file is None:
+            self._csv_file = open(os.path.join(self.out_dir, "conserved.csv"), "w", newline="")
+            self._csv = csv.writer(self._csv_file)
+            self._csv.writerow(CSV_COLUMNS)
+        pending = [t for t in self.output_times if t > self.time + self._tol(t)]
+        if not self.history:
+            self.ctx.density()
+            self.ctx.forces()
+            self._log()
+            if self.snapshots:
+                self.write_snapshot()
+        if t_end not in pending and t_end > self.time:
+            pending.append(t_end)
+            pending.sort()
+        bar = None
+        if self.progress:
+            from tqdm.auto import tqdm
+
+            bar = tqdm(total=t_end, initial=self.time, unit="t", desc=self.scene.name,
+                       bar_format="{desc}: {percentage:3.0f}%|{bar}| t={n:.4g}/{total:.4g} [{elapsed}<{remaining}{postfix}]")
+        t0 = _time.perf_counter()
+        steps0 = self.steps
+        try:
+            for t_out in pending:
+                if t_out > t_end + self._tol(t_end):
+                    break
+                while self.time < t_out - self._tol(t_out):
+                    dt_cap = min(self.dt_max, t_out - self.time)
+                    self.ctx.step(dt_cap)
+                    self._log()
+                    if bar is not None:
+                        el = _time.perf_counter() - t0
+                        bar.n = min(self.time, t_end)
+                        bar.set_postfix_str("step %d, %.1f steps/s" % (
+                            self.steps, (self.steps - steps0) / el if el > 0 else 0.0), refresh=False)
+                        bar.update(0)
+                    if callback is not None:
+                        callback(self)
+                if self.snapshots and (t_out in self.output_times):
+                    self.write_snapshot()
+                if self._csv_file is not None:
+                    self._csv_file.flush()
+        finally:
+            self.wall_seconds += _time.perf_counter() - t0
+            if bar is not None:
+                bar.close()
+            if self._csv_file is not None:
+                self._csv_file.flush()
+        return self
+
+    @staticmethod
+    def _tol(t):
+        return 1e-12 * max(1.0, abs(t))
+
+    def close(self):
+        if self._csv_file is not None:
+            self._csv_file.close()
+            self._csv_file = None
+            self._csv = None
+        self.ctx.close()
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+        return False

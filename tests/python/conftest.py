@@ -1,0 +1,36 @@
+"""Shared set-up for the disph Python tests.
+
+The library is taken from $DISPH_LIBRARY (set by `make check-python`) or the
+in-tree build/libdisph.so.  Tests run with 2 OpenMP threads unless told
+otherwise; results are bitwise independent of the thread count anyway.
+"""
+import os
+
+os.environ.setdefault("OMP_NUM_THREADS", "2")
+
+import numpy as np
+import pytest
+
+import disph
+
+
+@pytest.fixture
+def lattice2d():
+    """A periodic 16x16 lattice in the unit square with small random velocities."""
+    n = 16
+    pos = disph.scenes.lattice((0.0, 0.0), (1.0, 1.0), (n, n))
+    N = len(pos)
+    rng = np.random.default_rng(0)
+    vel = np.zeros((N, 3))
+    vel[:, :2] = 0.01 * rng.standard_normal((N, 2))
+    mass = np.full(N, 1.0 / N)
+    u = 1.0 + 0.1 * rng.random(N)
+    h = np.full(N, disph.kernels.h_guess(N, 2, 20))
+    return dict(pos=pos, vel=vel, mass=mass, u=u, h=h)
+
+
+@pytest.fixture
+def ctx2d(lattice2d):
+    with disph.Context(scheme="disph", dim=2, box=1.0, periodic=True) as ctx:
+        ctx.set_particles(**lattice2d)
+        yield ctx

@@ -1,0 +1,139 @@
+"""HDF5 snapshots: bit-exact round trip, swiftsimio, GADGET layout, h conventions."""
+import os
+
+import h5py
+import numpy as np
+import pytest
+
+import disph
+from disph import kernels, snapshot
+
+
+def _run_small(tmp_path, scheme="disph", kernel="cubic"):
+    sc = disph.scenes.kelvin_helmholtz(n=16)
+    sim = disph.Simulation(sc, scheme=scheme, kernel=kernel, out_dir=str(tmp_path),
+                           output_times=[0.01, 0.02], progress=False)
+    sim.run(t_end=0.02)
+    return sim
+
+
+def test_round_trip_is_bit_exact(tmp_path):
+    sim = _run_small(tmp_path)
+    ctx = sim.ctx
+    fields = snapshot.fields_from_context(ctx)
+    path = str(tmp_path / "rt.hdf5")
+    params = ctx.params()
+    meta = {"note": "x", "numbers": [1.5, 2.5], "nested": {"a": 1}}
+    snapshot.write_snapshot(path, fields, time=ctx.stat("time"), dim=2, box=ctx.box,
+                            periodic=ctx.periodic, scheme=ctx.scheme, kernel=ctx.kernel,
+                            params=params, step=int(ctx.stat("steps")), scene="kh", metadata=meta)
+    s = snapshot.read_snapshot(path)
+    assert set(s.fields) == set(fields)
+    for k, v in fields.items():
+        assert s[k].dtype == v.dtype and np.array_equal(s[k], v), k
+    assert s.time == ctx.stat("time") and s.step == int(ctx.stat("steps"))
+    assert s.params == params
+    assert s.scheme == "disph" and s.kernel == "cubic" and s.dim == 2 and s.scene == "kh"
+    assert s.periodic == (True, True, False)
+    assert np.array_equal(s.box[0], ctx.box[0]) and np.array_equal(s.box[1], ctx.box[1])
+    assert s.metadata == meta
+    # a context restarted from the snapshot continues the run.  Not bitwise:
+    # the leapfrog's last forces were evaluated at the predicted v*, u*, which
+    # a snapshot of (x, v, u) does not hold, so the first step differs at O(dt^2).
+    ctx2 = disph.Context(scheme=s.scheme, kernel=s.kernel, **{k: v for k, v in s.params.items()
+                                                              if k not in ("scheme", "kernel")})
+    ctx2.set_particles(s["pos"], s["vel"], s["mass"], s["u"], s["h"], flags=s["flags"])
+    a = ctx.step(1e-3)
+    b = ctx2.step(1e-3)
+    assert a == b and np.allclose(ctx.get("pos"), ctx2.get("pos"), rtol=0, atol=1e-6)
+    assert np.allclose(ctx.get("u"), ctx2.get("u"), rtol=1e-4)
+
+
+def test_simulation_snapshots_are_at_the_requested_times(tmp_path):
+    sim = _run_small(tmp_path)
+    paths = snapshot.snapshot_paths(str(tmp_path))
+    assert [os.path.basename(p) for p in paths] == ["snapshot_0000.hdf5", "snapshot_0001.hdf5",
+                                                    "snapshot_0002.hdf5"]
+    times = [snapshot.read_snapshot(p).time for p in paths]
+    assert times[0] == 0.0
+    assert times[1] == pytest.approx(0.01, abs=1e-14) and times[2] == pytest.approx(0.02, abs=1e-14)
+    sim.close()
+
+
+def test_swiftsimio_opens_our_snapshots(tmp_path):
+    swiftsimio = pytest.importorskip("swiftsimio")  # declared in the [test] extra
+    _run_small(tmp_path, kernel="wendland_c2")
+    path = snapshot.snapshot_paths(str(tmp_path))[-1]
+    ours = snapshot.read_snapshot(path)
+    data = swiftsimio.load(path)
+    g = data.gas
+    assert np.array_equal(np.asarray(g.coordinates), ours["pos"])
+    assert np.array_equal(np.asarray(g.densities), ours["rho"])
+    assert np.array_equal(np.asarray(g.masses), ours["mass"])
+    assert np.array_equal(np.asarray(g.internal_energies), ours["u"])
+    assert np.array_equal(np.asarray(g.velocities), ours["vel"])
+    assert np.array_equal(np.asarray(g.pressures), ours["p"])
+    hsw = np.asarray(g.smoothing_lengths)
+    # SWIFT convention: support = gamma_K * h_swift = 2 h
+    gk = kernels.gamma_k("wendland_c2", 2)
+    assert np.allclose(gk * hsw, 2 * ours["h"], rtol=1e-14)
+    assert data.metadata.n_gas == ours.n
+    assert float(data.metadata.time) == pytest.approx(ours.time)
+    assert np.allclose(np.asarray(data.metadata.boxsize), ours.box[1] - ours.box[0])
+
+
+def test_swift_h_convention_3d_values_match_swift():
+    # SWIFT kernel_gamma values (3D), FORMATS.md
+    for k, ref in (("cubic", 1.825742), ("wendland_c2", 1.936492), ("wendland_c4", 2.207940),
+                   ("wendland_c6", 2.449490)):
+        assert kernels.gamma_k(k, 3) == pytest.approx(ref, abs=2e-6)
+    # and the 1D/2D values SWIFT uses for the cubic spline
+    assert kernels.gamma_k("cubic", 1) == pytest.approx(1.732051, abs=2e-6)
+    assert kernels.gamma_k("cubic", 2) == pytest.approx(1.778002, abs=2e-6)
+    for k in kernels.KERNELS:
+        for d in (1, 2, 3):
+            h = np.array([0.1, 0.2])
+            assert np.allclose(kernels.h_from_swift(kernels.h_to_swift(h, k, d), k, d), h)
+
+
+def test_kernel_shapes_match_the_library_density():
+    """rho of one isolated particle is m W(0, h): checks our normalisation."""
+    for k in kernels.KERNELS:
+        for d in (1, 2, 3):
+            with disph.Context(scheme="ssph", kernel=k, dim=d, gradh=False) as ctx:
+                pos = np.zeros((1, 3))
+                ctx.set_particles(pos, None, 1.0, 1.0, 0.3)
+                try:
+                    dens = ctx.density()
+                except disph.DisphError:
+                    continue  # a single particle may not satisfy the h constraint
+                assert dens["rho"][0] == pytest.approx(float(kernels.W(0.0, dens["h"][0], k, d)), rel=1e-10)
+
+
+def test_hydro_scheme_attributes_state_the_conventions(tmp_path):
+    _run_small(tmp_path)
+    path = snapshot.snapshot_paths(str(tmp_path))[-1]
+    with h5py.File(path) as f:
+        hs = f["HydroScheme"].attrs
+        assert hs["h convention"] == b"support radius 2h"
+        assert b"gamma_K" in hs["SmoothingLengths convention"]
+        assert f["Parameters"].attrs["InitialConditions:periodic"] == b"1"
+        assert f["Header"].attrs["Dimension"][0] == 2
+        for name in ("Coordinates", "Densities", "SmoothingLengths", "DisphSmoothingLengths"):
+            ds = f["PartType0"][name]
+            for a in ("U_M exponent", "U_L exponent", "U_t exponent", "U_I exponent", "U_T exponent"):
+                assert a in ds.attrs
+        assert f["GasParticles/Coordinates"].shape == f["PartType0/Coordinates"].shape
+
+
+def test_gadget_export(tmp_path):
+    sim = _run_small(tmp_path)
+    fields = snapshot.fields_from_context(sim.ctx)
+    path = str(tmp_path / "gadget.hdf5")
+    snapshot.write_gadget(path, fields, time=0.02, dim=2, box=sim.ctx.box)
+    with h5py.File(path) as f:
+        assert list(f["Header"].attrs["NumPart_ThisFile"]) == [len(fields["u"]), 0, 0, 0, 0, 0]
+        assert np.array_equal(f["PartType0/SmoothingLength"][...], 2 * fields["h"])
+        assert np.array_equal(f["PartType0/Density"][...], fields["rho"])
+        assert np.array_equal(f["PartType0/InternalEnergy"][...], fields["u"])
+        assert f["PartType0/Coordinates"][...].min() >= 0

@@ -322,6 +322,11 @@ DISPH_API int disph_get_field(const disph_ctx *ctx, int field, size_t n, double 
  *  limit bounds the decrease per step, and a kick never lowers u below
  *  max(U_FLOOR, u/2) (such clipped kicks are counted in DISPH_STAT_U_CLIPS).
  *  A NaN or infinite result is DISPH_ERR_NONPHYSICAL naming the particle.
+ *  After a step, the density- and force-pass fields (RHO, Q, P, ACC, DUDT, ...)
+ *  are those evaluated at x^{n+1} with the predicted v* = v^n + a^n dt and
+ *  u* = u^n + (du/dt)^n dt (GADGET-style predictor); they open the next step.
+ *  A new context started from the stepped (x, v, u) recomputes them at the
+ *  corrected v, u, which differ at O(dt).
  *  On failure the state is that before the step.  Since 0.1 */
 DISPH_API int disph_step(disph_ctx *ctx, double dt_max, double *dt_taken);
 /** disph_get_stat() : a run statistic (enum disph_stat) into *value.  Since 0.1 */

@@ -8,7 +8,9 @@
  * tight bounding box and its largest h, so a walk finds, for a group of
  * particles, exactly the cells that can hold a neighbour within
  * max(2 h_i, 2 h_j) -- efficient when h varies by orders of magnitude.
- * Everything here is deterministic (stable radix sort, fixed walk order). */
+ * Everything here is deterministic (stable radix sort, fixed walk order);
+ * the O(n) steps run in parallel and give the same result on any number of
+ * threads. */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -16,7 +18,7 @@
 #include "disph_internal.h"
 
 #define DISPH_LEAF_SIZE 8
-#define DISPH_GROUP_SIZE 32
+#define DISPH_GROUP_SIZE 64
 #define KEY_BITS 21
 
 /* Spread the low 21 bits of x so that they occupy every third bit. */
@@ -39,40 +41,123 @@ static uint64_t spread2(uint64_t x) {
   return x;
 }
 
-/* Stable LSD radix sort of (key, idx) pairs on the low `bits` bits. */
-static int radix_sort(uint64_t *key, int *idx, size_t n, int bits) {
-  uint64_t *k2 = malloc(n * sizeof *k2);
-  int *i2 = malloc(n * sizeof *i2);
-  if (!k2 || !i2) {
-    free(k2);
-    free(i2);
-    return -1;
-  }
+/* Stable LSD radix sort of (key, idx) pairs on the low `bits` bits, 8 bits a
+ * pass, with tk/ti as scratch; the result is in key/idx.  Passes whose digit
+ * is the same for every key are skipped. */
+static void lsd_sort(uint64_t *key, int *idx, uint64_t *tk, int *ti, size_t n, int bits) {
+  uint64_t *ks = key, *kd = tk;
+  int *is = idx, *id = ti;
   for (int shift = 0; shift < bits; shift += 8) {
-    size_t count[257] = {0};
-    for (size_t i = 0; i < n; i++) count[((key[i] >> shift) & 0xff) + 1]++;
-    for (int b = 0; b < 256; b++) count[b + 1] += count[b];
-    for (size_t i = 0; i < n; i++) {
-      size_t d = count[(key[i] >> shift) & 0xff]++;
-      k2[d] = key[i];
-      i2[d] = idx[i];
+    size_t count[256] = {0};
+    for (size_t i = 0; i < n; i++) count[(ks[i] >> shift) & 0xff]++;
+    size_t off = 0;
+    int skip = 0;
+    for (int d = 0; d < 256; d++) {
+      const size_t c = count[d];
+      if (c == n) skip = 1;
+      count[d] = off;
+      off += c;
     }
-    memcpy(key, k2, n * sizeof *key);
-    memcpy(idx, i2, n * sizeof *idx);
+    if (skip) continue;
+    for (size_t i = 0; i < n; i++) {
+      const size_t dst = count[(ks[i] >> shift) & 0xff]++;
+      kd[dst] = ks[i];
+      id[dst] = is[i];
+    }
+    uint64_t *kt = ks;
+    int *it = is;
+    ks = kd, kd = kt;
+    is = id, id = it;
   }
-  free(k2);
-  free(i2);
-  return 0;
+  if (ks != key) {
+    memcpy(key, ks, n * sizeof *key);
+    memcpy(idx, is, n * sizeof *idx);
+  }
 }
 
-static int permute_d(double **a, const int *perm, size_t n, int ncomp) {
-  if (!*a) return 0;
-  double *b = malloc(n * ncomp * sizeof *b);
-  if (!b) return -1;
-  for (size_t k = 0; k < n; k++)
-    for (int c = 0; c < ncomp; c++) b[k * ncomp + c] = (*a)[(size_t)perm[k] * ncomp + c];
-  free(*a);
-  *a = b;
+/* Morton keys of the particles [a, b) (idx = identity). */
+typedef struct keyspec {
+  double lo[3], scale[3];
+  int dim;
+} keyspec;
+static void make_keys(const disph_ctx *ctx, const keyspec *ks, uint64_t *key, int *idx, size_t a,
+                      size_t b) {
+  const double kmax = (double)((1u << KEY_BITS) - 1);
+  const int dim = ks->dim;
+  for (size_t k = a; k < b; k++) {
+    uint64_t c[3] = {0, 0, 0};
+    for (int d = 0; d < dim; d++) {
+      double s = (ctx->pos[3 * k + d] - ks->lo[d]) * ks->scale[d];
+      s = s < 0 ? 0 : (s > kmax ? kmax : s);
+      c[d] = (uint64_t)s;
+    }
+    key[k] = dim == 3 ? (spread3(c[0]) | spread3(c[1]) << 1 | spread3(c[2]) << 2)
+             : dim == 2 ? (spread2(c[0]) | spread2(c[1]) << 1)
+                        : c[0];
+    idx[k] = (int)k;
+  }
+}
+
+/* Morton keys of all particles, sorted with their indices: one parallel
+ * region computes the keys of each thread's slice and splits them on the top
+ * 8 bits (each thread counts and scatters its own slice; bucket offsets are
+ * laid out digit by digit, thread by thread), then sorts each bucket on the
+ * remaining bits on its own, in cache.  The result is the unique stable
+ * order, whatever the thread count. */
+static int sorted_keys(const disph_ctx *ctx, const keyspec *ks, uint64_t *key, int *idx,
+                       size_t n, int bits, int nt) {
+  uint64_t *k2 = malloc(n * sizeof *k2);
+  int *i2 = malloc(n * sizeof *i2);
+  size_t *count = malloc(((size_t)nt * 256 + 257) * sizeof *count);
+  if (!k2 || !i2 || !count) {
+    free(k2), free(i2), free(count);
+    return -1;
+  }
+  if (n < 4096 || bits <= 8) {
+    make_keys(ctx, ks, key, idx, 0, n);
+    lsd_sort(key, idx, k2, i2, n, bits);
+  } else {
+    const int top = bits - 8;
+    size_t *bstart = count + (size_t)nt * 256; /* 257 bucket offsets */
+#pragma omp parallel num_threads(nt)
+    {
+      const int t = disph_omp_thread(), T = disph_omp_nthreads();
+      const size_t a = n * (size_t)t / (size_t)T, b = n * (size_t)(t + 1) / (size_t)T;
+      make_keys(ctx, ks, key, idx, a, b);
+      size_t *c = count + 256 * (size_t)t;
+      for (int d = 0; d < 256; d++) c[d] = 0;
+      for (size_t i = a; i < b; i++) c[(key[i] >> top) & 0xff]++;
+#pragma omp barrier
+#pragma omp single
+      {
+        size_t off = 0;
+        for (int d = 0; d < 256; d++) {
+          bstart[d] = off;
+          for (int u = 0; u < T; u++) {
+            const size_t cu = count[256 * (size_t)u + d];
+            count[256 * (size_t)u + d] = off;
+            off += cu;
+          }
+        }
+        bstart[256] = off;
+      }
+      for (size_t i = a; i < b; i++) {
+        const size_t dst = c[(key[i] >> top) & 0xff]++;
+        k2[dst] = key[i];
+        i2[dst] = idx[i];
+      }
+#pragma omp barrier
+#pragma omp for schedule(dynamic, 1)
+      for (int d = 0; d < 256; d++) {
+        const size_t o = bstart[d], m = bstart[d + 1] - o;
+        if (m == 0) continue;
+        lsd_sort(k2 + o, i2 + o, key + o, idx + o, m, top);
+        memcpy(key + o, k2 + o, m * sizeof *key);
+        memcpy(idx + o, i2 + o, m * sizeof *idx);
+      }
+    }
+  }
+  free(k2), free(i2), free(count);
   return 0;
 }
 
@@ -115,33 +200,40 @@ static int build(disph_tree *t, const uint64_t *key, int start, int end, int bit
   return c; /* identical keys: a leaf larger than DISPH_LEAF_SIZE */
 }
 
-/* Bounding boxes and hmax bottom-up (children have larger indices). */
+/* Bounding boxes and hmax: the leaves in parallel, then the other cells
+ * bottom-up (children have larger indices). */
 static void update_boxes(disph_ctx *ctx, int with_box) {
   disph_tree *t = &ctx->tree;
-  for (int c = t->ncells - 1; c >= 0; c--) {
+  const int nt = DISPH_PAR_THREADS(ctx, ctx->n);
+  (void)nt; /* unused without OpenMP */
+#pragma omp parallel for num_threads(nt) schedule(static, 256)
+  for (int c = 0; c < t->ncells; c++) {
     disph_cell *cl = &t->cells[c];
-    if (cl->left < 0) {
-      double hm = 0, lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
-      for (int k = cl->start; k < cl->start + cl->count; k++) {
-        if (ctx->h[k] > hm) hm = ctx->h[k];
+    if (cl->left >= 0) continue;
+    double hm = 0, lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+    for (int k = cl->start; k < cl->start + cl->count; k++) {
+      if (ctx->h[k] > hm) hm = ctx->h[k];
+      if (with_box)
         for (int d = 0; d < 3; d++) {
           const double x = ctx->pos[3 * (size_t)k + d];
           if (x < lo[d]) lo[d] = x;
           if (x > hi[d]) hi[d] = x;
         }
-      }
-      cl->hmax = hm;
-      if (with_box)
-        for (int d = 0; d < 3; d++) cl->lo[d] = lo[d], cl->hi[d] = hi[d];
-    } else {
-      const disph_cell *a = &t->cells[cl->left], *b = &t->cells[cl->right];
-      cl->hmax = a->hmax > b->hmax ? a->hmax : b->hmax;
-      if (with_box)
-        for (int d = 0; d < 3; d++) {
-          cl->lo[d] = a->lo[d] < b->lo[d] ? a->lo[d] : b->lo[d];
-          cl->hi[d] = a->hi[d] > b->hi[d] ? a->hi[d] : b->hi[d];
-        }
     }
+    cl->hmax = hm;
+    if (with_box)
+      for (int d = 0; d < 3; d++) cl->lo[d] = lo[d], cl->hi[d] = hi[d];
+  }
+  for (int c = t->ncells - 1; c >= 0; c--) {
+    disph_cell *cl = &t->cells[c];
+    if (cl->left < 0) continue;
+    const disph_cell *a = &t->cells[cl->left], *b = &t->cells[cl->right];
+    cl->hmax = a->hmax > b->hmax ? a->hmax : b->hmax;
+    if (with_box)
+      for (int d = 0; d < 3; d++) {
+        cl->lo[d] = a->lo[d] < b->lo[d] ? a->lo[d] : b->lo[d];
+        cl->hi[d] = a->hi[d] > b->hi[d] ? a->hi[d] : b->hi[d];
+      }
   }
 }
 
@@ -156,90 +248,111 @@ void disph_cells_free(disph_tree *t) {
 int disph_cells_build(disph_ctx *ctx) {
   const size_t n = ctx->n;
   const int dim = ctx->dim;
-  double lo[3] = {0, 0, 0}, scale[3] = {0, 0, 0};
+  const int nt = DISPH_PAR_THREADS(ctx, n);
+  keyspec ks;
+  ks.dim = dim;
+  for (int d = 0; d < 3; d++) ks.lo[d] = ks.scale[d] = 0;
   for (int d = 0; d < dim; d++) {
     double a, b;
     if (ctx->periodic[d]) {
       a = ctx->box_lo[d];
       b = a + ctx->box_len[d];
     } else {
-      a = INFINITY;
-      b = -INFINITY;
+      double mn = INFINITY, mx = -INFINITY;
+      const double *restrict ps = ctx->pos;
+#pragma omp parallel for num_threads(nt) reduction(min : mn) reduction(max : mx)
       for (size_t k = 0; k < n; k++) {
-        const double x = ctx->pos[3 * k + d];
-        a = x < a ? x : a;
-        b = x > b ? x : b;
+        const double x = ps[3 * k + d];
+        mn = x < mn ? x : mn;
+        mx = x > mx ? x : mx;
       }
+      a = mn;
+      b = mx;
     }
-    lo[d] = a;
-    scale[d] = b > a ? (double)(1u << KEY_BITS) / (b - a) : 0.0;
+    ks.lo[d] = a;
+    ks.scale[d] = b > a ? (double)(1u << KEY_BITS) / (b - a) : 0.0;
   }
   uint64_t *key = malloc(n * sizeof *key);
   int *perm = malloc(n * sizeof *perm);
-  if (!key || !perm) {
-    free(key);
-    free(perm);
-    return disph_ctx_seterr(ctx, DISPH_ERR_NOMEM, "out of memory building cells (n = %zu)", n);
-  }
-  const double kmax = (double)((1u << KEY_BITS) - 1);
-  for (size_t k = 0; k < n; k++) {
-    uint64_t c[3] = {0, 0, 0};
-    for (int d = 0; d < dim; d++) {
-      double s = (ctx->pos[3 * k + d] - lo[d]) * scale[d];
-      s = s < 0 ? 0 : (s > kmax ? kmax : s);
-      c[d] = (uint64_t)s;
-    }
-    key[k] = dim == 3 ? (spread3(c[0]) | spread3(c[1]) << 1 | spread3(c[2]) << 2)
-             : dim == 2 ? (spread2(c[0]) | spread2(c[1]) << 1)
-                        : c[0];
-    perm[k] = (int)k;
-  }
   const int bits = KEY_BITS * dim;
-  int rc = radix_sort(key, perm, n, bits);
-  /* Apply the permutation to the particle state (state is already in the
-   * previous internal order; perm maps new -> old internal index). */
-  if (rc == 0) {
-    int *order = malloc(n * sizeof *order);
-    if (!order) rc = -1;
-    else {
-      for (size_t k = 0; k < n; k++) order[k] = ctx->order[perm[k]];
-      free(ctx->order);
-      ctx->order = order;
-      for (size_t k = 0; k < n; k++) ctx->rank[order[k]] = (int)k;
-    }
-  }
-  if (rc == 0) {
-    /* Results follow the particles only if some of them will survive the
-     * next pass (an active subset or caller-set ghost values); otherwise
-     * every result is recomputed and is not worth moving. */
-    const int keep = ctx->nactive > 0;
-    double **d1[] = {&ctx->mass, &ctx->u, &ctx->h, &ctx->S, &ctx->rho, &ctx->P, &ctx->cs,
-                     &ctx->f, &ctx->nngb, &ctx->divv, &ctx->curlv, &ctx->balsara,
-                     &ctx->dudt, &ctx->vsig, &ctx->dt};
-    double **d3[] = {&ctx->pos, &ctx->vel, &ctx->acc};
-    const size_t n1 = keep ? sizeof d1 / sizeof d1[0] : 3, n3 = keep ? 3 : 2;
-    for (size_t i = 0; rc == 0 && i < n1; i++) rc = permute_d(d1[i], perm, n, 1);
-    for (size_t i = 0; rc == 0 && i < n3; i++) rc = permute_d(d3[i], perm, n, 3);
-    if (!keep) ctx->have_density = ctx->have_forces = 0;
-    if (rc == 0) {
-      int32_t *fl = malloc(n * sizeof *fl);
-      unsigned char *ac = malloc(n);
-      if (!fl || !ac) rc = -1;
-      else {
-        for (size_t k = 0; k < n; k++) fl[k] = ctx->flags[perm[k]], ac[k] = ctx->active[perm[k]];
-        free(ctx->flags);
-        free(ctx->active);
-        ctx->flags = fl;
-        ctx->active = ac;
-      }
-      if (rc) free(fl), free(ac);
-    }
-  }
-  if (rc != 0) {
+  if (!key || !perm || sorted_keys(ctx, &ks, key, perm, n, bits, nt)) {
     free(key);
     free(perm);
     return disph_ctx_seterr(ctx, DISPH_ERR_NOMEM, "out of memory sorting particles (n = %zu)", n);
   }
+  /* Apply the permutation (perm maps new -> old internal index) to the
+   * particle state.  Results follow the particles only if some of them will
+   * survive the next pass (an active subset or caller-set ghost values);
+   * otherwise every result is recomputed and is not worth moving.  Every new
+   * array is allocated first, so that running out of memory leaves the state
+   * as it was; then one parallel loop gathers them all. */
+  const int keep = ctx->nactive > 0;
+  double **d1[] = {&ctx->mass, &ctx->u, &ctx->h, &ctx->S, &ctx->rho, &ctx->P, &ctx->cs,
+                   &ctx->f, &ctx->nngb, &ctx->divv, &ctx->curlv, &ctx->balsara,
+                   &ctx->dudt, &ctx->vsig, &ctx->dt};
+  double **d3[] = {&ctx->pos, &ctx->vel, &ctx->acc};
+  enum { N1 = sizeof d1 / sizeof d1[0], N3 = sizeof d3 / sizeof d3[0] };
+  const int n1 = keep ? N1 : 3, n3 = keep ? N3 : 2;
+  double *src1[N1], *dst1[N1], *src3[N3], *dst3[N3], *pa[3] = {ctx->px, ctx->py, ctx->pz};
+  int fail = 0, newpa[3] = {0, 0, 0};
+  for (int i = 0; i < n1; i++) {
+    src1[i] = *d1[i];
+    dst1[i] = src1[i] ? malloc(n * sizeof(double)) : NULL;
+    fail |= src1[i] && !dst1[i];
+  }
+  for (int i = 0; i < n3; i++) {
+    src3[i] = *d3[i];
+    dst3[i] = src3[i] ? malloc(3 * n * sizeof(double)) : NULL;
+    fail |= src3[i] && !dst3[i];
+  }
+  for (int d = 0; d < 3; d++)
+    if (!pa[d]) {
+      pa[d] = malloc(n * sizeof(double));
+      newpa[d] = 1;
+      fail |= !pa[d];
+    }
+  int *order = malloc(n * sizeof *order);
+  int32_t *fl = malloc(n * sizeof *fl);
+  unsigned char *ac = malloc(n);
+  fail |= !order || !fl || !ac;
+  if (fail) {
+    for (int i = 0; i < n1; i++) free(dst1[i]);
+    for (int i = 0; i < n3; i++) free(dst3[i]);
+    for (int d = 0; d < 3; d++)
+      if (newpa[d]) free(pa[d]);
+    free(order), free(fl), free(ac), free(key), free(perm);
+    return disph_ctx_seterr(ctx, DISPH_ERR_NOMEM, "out of memory sorting particles (n = %zu)", n);
+  }
+  {
+    const int *o0 = ctx->order;
+    const int32_t *f0 = ctx->flags;
+    const unsigned char *a0 = ctx->active;
+    const double *p0 = ctx->pos;
+    int *rank = ctx->rank;
+    double *restrict x = pa[0], *restrict y = pa[1], *restrict z = pa[2];
+#pragma omp parallel for num_threads(nt) schedule(static)
+    for (size_t k = 0; k < n; k++) {
+      const size_t q = (size_t)perm[k];
+      order[k] = o0[q];
+      rank[o0[q]] = (int)k;
+      fl[k] = f0[q], ac[k] = a0[q];
+      x[k] = p0[3 * q], y[k] = p0[3 * q + 1], z[k] = p0[3 * q + 2];
+      for (int i = 0; i < n1; i++)
+        if (dst1[i]) dst1[i][k] = src1[i][q];
+      for (int i = 0; i < n3; i++)
+        if (dst3[i])
+          for (int c = 0; c < 3; c++) dst3[i][3 * k + c] = src3[i][3 * q + c];
+    }
+  }
+  for (int i = 0; i < n1; i++)
+    if (dst1[i]) free(src1[i]), *d1[i] = dst1[i];
+  for (int i = 0; i < n3; i++)
+    if (dst3[i]) free(src3[i]), *d3[i] = dst3[i];
+  free(ctx->order), free(ctx->flags), free(ctx->active);
+  ctx->order = order, ctx->flags = fl, ctx->active = ac;
+  ctx->px = pa[0], ctx->py = pa[1], ctx->pz = pa[2];
+  if (!keep) ctx->have_density = ctx->have_forces = 0;
+  int rc;
   free(perm);
 
   disph_tree *t = &ctx->tree;
@@ -268,29 +381,7 @@ int disph_cells_build(disph_ctx *ctx) {
   }
   if (rc != 0) return disph_ctx_seterr(ctx, DISPH_ERR_NOMEM, "out of memory building cells");
   update_boxes(ctx, 1);
-  double *pa[3] = {ctx->px, ctx->py, ctx->pz};
-  for (int d = 0; d < 3; d++) {
-    if (!pa[d]) pa[d] = malloc(n * sizeof(double));
-    if (!pa[d]) {
-      for (int e = 0; e < 3; e++) free(pa[e]);
-      ctx->px = ctx->py = ctx->pz = NULL;
-      return disph_ctx_seterr(ctx, DISPH_ERR_NOMEM, "out of memory building cells");
-    }
-    for (size_t k = 0; k < n; k++) pa[d][k] = ctx->pos[3 * k + d];
-  }
-  ctx->px = pa[0], ctx->py = pa[1], ctx->pz = pa[2];
   return DISPH_OK;
-}
-
-/* Gap between intervals [a0,a1] and [b0,b1] on one axis.  On a periodic axis
- * of length L both lie in the box, and the gap between them on the circle is
- * the minimum-image distance of their centres less both half-widths (exact:
- * if the half-widths add up to L/2 or more, the arcs overlap). */
-static inline double axis_gap(double a0, double a1, double b0, double b1, double L, int per) {
-  double d = 0.5 * ((b0 + b1) - (a0 + a1));
-  if (per) d = d > 0.5 * L ? d - L : (d < -0.5 * L ? d + L : d); /* centres are in the box */
-  const double g = fabs(d) - 0.5 * ((a1 - a0) + (b1 - b0));
-  return g > 0 ? g : 0.0;
 }
 
 static int push_range(disph_range **out, int *nout, int *cap, const disph_cell *c, int cell,
@@ -319,6 +410,19 @@ int disph_cells_walk(const disph_ctx *ctx, const double lo[3], const double hi[3
                      int use_hmax, disph_range **out, int *nout, int *cap) {
   const disph_tree *t = &ctx->tree;
   const int dim = ctx->dim;
+  /* The box test of axis_gap in doubled units (centre sums and extents, so
+   * nothing is halved: every decision is the same bit for bit), over all
+   * three axes (unused ones are 0 for boxes and particles alike); a
+   * non-periodic axis never wraps (wrap limit +inf). */
+  double gs[3], ge[3], wl[3], wL[3];
+  for (int d = 0; d < 3; d++) {
+    gs[d] = lo[d] + hi[d];
+    ge[d] = hi[d] - lo[d];
+    const int per = d < dim && ctx->periodic[d];
+    wl[d] = per ? ctx->box_len[d] : INFINITY;
+    wL[d] = per ? 2.0 * ctx->box_len[d] : 0.0;
+  }
+  const double R4 = 4.0 * R * R;
   int stack[128], sp = 0;
   stack[sp++] = 0;
   while (sp) {
@@ -327,11 +431,14 @@ int disph_cells_walk(const disph_ctx *ctx, const double lo[3], const double hi[3
     double Reff = R;
     if (use_hmax && 2.0 * c->hmax > Reff) Reff = 2.0 * c->hmax;
     double d2 = 0;
-    for (int d = 0; d < dim; d++) {
-      const double g = axis_gap(lo[d], hi[d], c->lo[d], c->hi[d], ctx->box_len[d], ctx->periodic[d]);
+    for (int d = 0; d < 3; d++) {
+      double dd = (c->lo[d] + c->hi[d]) - gs[d];
+      dd = dd > wl[d] ? dd - wL[d] : (dd < -wl[d] ? dd + wL[d] : dd); /* centres are in the box */
+      double g = fabs(dd) - ((c->hi[d] - c->lo[d]) + ge[d]);
+      g = g > 0 ? g : 0.0;
       d2 += g * g;
     }
-    if (!(d2 < Reff * Reff)) continue;
+    if (!(d2 < (use_hmax ? 4.0 * Reff * Reff : R4))) continue;
     if (c->left >= 0) {
       stack[sp++] = c->right; /* left is popped first: curve order */
       stack[sp++] = c->left;
@@ -360,6 +467,102 @@ int disph_cells_walk(const disph_ctx *ctx, const double lo[3], const double hi[3
           const double s[3] = {shifts[0][a], shifts[1][b], shifts[2][e]};
           if (push_range(out, nout, cap, c, ci, s)) return -1;
         }
+  }
+  return 0;
+}
+
+void disph_cand_free(disph_cand *b) {
+  free(b->x), free(b->y), free(b->z), free(b->a), free(b->j);
+  memset(b, 0, sizeof *b);
+}
+
+static int cand_reserve(disph_cand *b, int need) {
+  if (need <= b->cap) return 0;
+  int c = b->cap ? b->cap : 512;
+  while (c < need) c *= 2;
+  double *p[4] = {b->x, b->y, b->z, b->a};
+  int fail = 0;
+  for (int q = 0; q < 4; q++) {
+    double *r = realloc(p[q], (size_t)c * sizeof *r);
+    if (r) p[q] = r;
+    else fail = 1;
+  }
+  b->x = p[0], b->y = p[1], b->z = p[2], b->a = p[3];
+  int *j = realloc(b->j, (size_t)c * sizeof *j);
+  if (j) b->j = j;
+  else fail = 1;
+  if (fail) return -1;
+  b->cap = c;
+  return 0;
+}
+
+int disph_cand_fill(const disph_ctx *ctx, disph_cand *b, const disph_range *rng, int nr,
+                    const double lo[3], const double hi[3], double R, int use_reach,
+                    const double *aux) {
+  int tot = 0;
+  for (int a = 0; a < nr; a++) tot += rng[a].count;
+  if (cand_reserve(b, tot + DISPH_LANES)) return -1; /* enough for every range */
+  int n = 0;
+  for (int a = 0; a < nr; a++) {
+    const disph_range *rg = &rng[a];
+    double d2 = 0;
+    for (int d = 0; d < 3; d++) {
+      const double u = rg->lo[d] - hi[d], v = lo[d] - rg->hi[d];
+      const double g = u > v ? u : v;
+      d2 += g > 0 ? g * g : 0.0;
+    }
+    const double Rc = use_reach && rg->reach > R ? rg->reach : R;
+    if (!(d2 < Rc * Rc)) continue;
+    const int cnt = rg->count, st = rg->start;
+    const double sx = rg->shift[0], sy = rg->shift[1], sz = rg->shift[2];
+    const double *restrict px = ctx->px + st, *restrict py = ctx->py + st,
+                           *restrict pz = ctx->pz + st, *restrict pa = aux + st;
+    double *restrict x = b->x + n, *restrict y = b->y + n, *restrict z = b->z + n,
+                     *restrict ba = b->a + n;
+    int *restrict j = b->j + n;
+    int m = 0;
+#ifdef DISPH_SIMD
+    for (; m + 2 <= cnt; m += 2) {
+      disph_v2d vx, vy, vz, va;
+      DISPH_V2_LOAD(vx, px + m);
+      DISPH_V2_LOAD(vy, py + m);
+      DISPH_V2_LOAD(vz, pz + m);
+      DISPH_V2_LOAD(va, pa + m);
+      vx += sx, vy += sy, vz += sz;
+      DISPH_V2_STORE(x + m, vx);
+      DISPH_V2_STORE(y + m, vy);
+      DISPH_V2_STORE(z + m, vz);
+      DISPH_V2_STORE(ba + m, va);
+      j[m] = st + m, j[m + 1] = st + m + 1;
+    }
+#endif
+    for (; m < cnt; m++) {
+      x[m] = px[m] + sx;
+      y[m] = py[m] + sy;
+      z[m] = pz[m] + sz;
+      ba[m] = pa[m];
+      j[m] = st + m;
+    }
+    n += cnt;
+  }
+  if (cand_reserve(b, n + DISPH_LANES)) return -1;
+  for (; n % DISPH_LANES; n++) {
+    b->x[n] = b->y[n] = b->z[n] = INFINITY;
+    b->a[n] = 0.0;
+    b->j[n] = n > 0 ? b->j[n - 1] : 0;
+  }
+  b->n = n;
+  return 0;
+}
+
+int disph_cand_append(const disph_ctx *ctx, disph_cand *b, int start, int count,
+                      const double *aux) {
+  if (cand_reserve(b, b->n + count)) return -1;
+  for (int m = 0; m < count; m++) {
+    const int k = start + m, e = b->n + m;
+    b->x[e] = ctx->px[k], b->y[e] = ctx->py[k], b->z[e] = ctx->pz[k];
+    b->a[e] = aux[k];
+    b->j[e] = k;
   }
   return 0;
 }

@@ -9,8 +9,15 @@
  * and the grad-h factor is f = (1 + h/(D S) dS/dh)^-1 = D X / Y.
  * G is non-decreasing in h, so a bracket [lo, hi] is kept and Newton steps in
  * log h (exact for uniform density) fall back to bisection when they leave it.
- * Neighbour candidates come from one cell walk per leaf cell with a margin;
- * a particle whose h leaves the margin walks again on its own. */
+ *
+ * Neighbours: one cell walk per group (disph_cells_walk) gives candidate
+ * ranges; each leaf of the group gathers the particles of the ranges near it
+ * into a flat buffer (disph_cand_fill), and each particle compacts its list
+ * from that buffer (distances two at a time, a bit mask, its set bits in
+ * order).  The sums run over the list two entries at a time (SIMD lanes, one
+ * partial sum per lane, added in a fixed order), so results depend only on
+ * the list order, never on threads or the vector width; the velocity
+ * divergence and curl reuse w'(s) of the converged sums. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -18,14 +25,21 @@
 
 #include "disph_internal.h"
 
+/* A leaf's candidates are the particles within H_MARGIN 2 hmax of its box; a
+ * particle's list holds those within L_MARGIN 2 h.  The list is rebuilt from
+ * the leaf's candidates when h leaves it (cheap: no walk), so its margin is
+ * small; only a particle whose h outgrows the leaf's candidates walks on its
+ * own. */
 #define H_MARGIN 1.1
+#define L_MARGIN 1.02
 
 typedef struct scratch {
   disph_range *rng, *own; /* ranges of the group walk, of a particle's own walk */
   int nr, cr, no, co;
-  double *r, *w;
-  int *j, *ra; /* neighbour index, and the range it came from (image shift) */
-  int nl, cl;
+  disph_cand lb, ob; /* candidates of the current leaf, of a particle's own walk */
+  double *r, *w, *dw; /* list: distance, weight, w'(s) of the last sums */
+  int *ix;            /* list: index into the candidate buffer */
+  int nl, nlp, cl;    /* list length, padded to DISPH_LANES, capacity */
 } scratch;
 
 static int grow_list(scratch *s, int need) {
@@ -36,68 +50,183 @@ static int grow_list(scratch *s, int need) {
   if (r) s->r = r;
   double *w = realloc(s->w, (size_t)c * sizeof *w);
   if (w) s->w = w;
-  int *ra = realloc(s->ra, (size_t)c * sizeof *ra);
-  if (ra) s->ra = ra;
-  int *j = realloc(s->j, (size_t)c * sizeof *j);
-  if (j) s->j = j;
-  if (!r || !w || !ra || !j) return -1;
+  double *dw = realloc(s->dw, (size_t)c * sizeof *dw);
+  if (dw) s->dw = dw;
+  int *ix = realloc(s->ix, (size_t)c * sizeof *ix);
+  if (ix) s->ix = ix;
+  if (!r || !w || !dw || !ix) return -1;
   s->cl = c;
   return 0;
 }
 
-/* Neighbour list of particle k within radius R from the ranges in s
- * (branch-free compaction: every candidate is stored, the count advances only
- * for those inside R). */
-static int build_list(const disph_ctx *ctx, scratch *s, const disph_range *rng, int nr, size_t k,
-                      double R, const double *wts) {
-  const double *xi = ctx->pos + 3 * k;
-  const double R2 = R * R;
+/* Neighbour list of the particle at xi within radius R from the candidates
+ * b: distances of 64 candidates at a time with a bit mask of those inside,
+ * whose set bits are then stored in ascending order; padded with
+ * zero-weight entries at r = 2R up to DISPH_LANES. */
+static int build_list(scratch *s, const disph_cand *b, const double *xi, double R) {
+  const int nb = b->n;
+  if (grow_list(s, nb + DISPH_LANES)) return -1;
+  const double R2 = R * R, x0 = xi[0], y0 = xi[1], z0 = xi[2];
+  double *restrict d2 = s->dw; /* scratch for the distances */
+  const double *restrict bx = b->x, *restrict by = b->y, *restrict bz = b->z;
+  double *restrict rl = s->r;
+  int *restrict il = s->ix;
   int nl = 0;
-  for (int a = 0; a < nr; a++) {
-    const disph_range *rg = &rng[a];
-    if (disph_range_dist2(rg, xi) >= R2) continue;
-    if (grow_list(s, nl + rg->count)) return -1;
-    double *restrict r2 = s->r + nl; /* distances land after the kept entries */
-    disph_dist2_run(ctx, rg->start, rg->count, xi[0] - rg->shift[0], xi[1] - rg->shift[1],
-                    xi[2] - rg->shift[2], r2);
-    int *restrict jl = s->j, *restrict ral = s->ra;
-    double *restrict rl = s->r;
-    for (int m = 0; m < rg->count; m++) { /* branch-free compaction, in place */
-      const double d2 = r2[m];
-      rl[nl] = d2;
-      jl[nl] = rg->start + m;
-      ral[nl] = a;
-      nl += d2 < R2;
+  for (int base = 0; base < nb; base += 64) {
+    const int end = base + 64 < nb ? base + 64 : nb;
+    uint64_t word = 0;
+#ifdef DISPH_SIMD
+    for (int m = base; m < end; m += 2) {
+      disph_v2d dx, dy, dz;
+      DISPH_V2_LOAD(dx, bx + m);
+      DISPH_V2_LOAD(dy, by + m);
+      DISPH_V2_LOAD(dz, bz + m);
+      dx -= x0, dy -= y0, dz -= z0;
+      const disph_v2d q = dx * dx + dy * dy + dz * dz;
+      DISPH_V2_STORE(d2 + m, q);
+      word |= (uint64_t)disph_v2_ltbits(q, DISPH_V2_SET1(R2)) << (m - base);
+    }
+#else
+    for (int m = base; m < end; m++) {
+      const double dx = bx[m] - x0, dy = by[m] - y0, dz = bz[m] - z0;
+      d2[m] = dx * dx + dy * dy + dz * dz;
+      word |= (uint64_t)(d2[m] < R2) << (m - base);
+    }
+#endif
+    while (word) {
+      const int m = base + DISPH_CTZ64(word);
+      word &= word - 1;
+      rl[nl] = d2[m];
+      il[nl] = m;
+      nl++;
     }
   }
-  for (int m = 0; m < nl; m++) {
-    s->r[m] = sqrt(s->r[m]);
-    s->w[m] = wts[s->j[m]];
+  int nlp = nl;
+  for (; nlp % DISPH_LANES; nlp++) rl[nlp] = 4.0 * R2, il[nlp] = 0; /* r = 2R, w = 0 */
+  const double *restrict ba = b->a;
+  double *restrict wl = s->w;
+  for (int m = 0; m < nlp; m++) wl[m] = m < nl ? ba[il[m]] : 0.0;
+#ifdef DISPH_SIMD
+  for (int m = 0; m < nlp; m += DISPH_LANES) {
+    disph_v2d v;
+    DISPH_V2_LOAD(v, rl + m);
+    v = disph_v2_sqrt(v);
+    DISPH_V2_STORE(rl + m, v);
   }
+#else
+  for (int m = 0; m < nlp; m++) rl[m] = sqrt(rl[m]);
+#endif
   s->nl = nl;
+  s->nlp = nlp;
   return 0;
 }
 
-/* X = sum w ws(s), Y = - sum w s ws'(s), count of s < 1, at smoothing length h. */
+/* X = sum w ws(s), Y = - sum w s ws'(s), count of s < 1, at smoothing length
+ * h; w'(s) of every entry is kept in s->dw.  One partial sum per lane
+ * (entry m goes to lane m mod DISPH_LANES), added in a fixed order. */
+#ifdef DISPH_SIMD
 #define SUMS_LOOP(T, D1)                                                                  \
-  for (int m = 0; m < nl; m++) {                                                         \
-    const double q = r[m] * i2h;                                                         \
-    double ws, dws;                                                                      \
-    disph_kernel_shape(T, D1, q, &ws, &dws);                                             \
-    x += w[m] * ws;                                                                      \
-    y -= w[m] * q * dws;                                                                 \
-    c += q < 1.0;                                                                        \
+  for (int m = 0; m < nlp; m += DISPH_LANES) {                                           \
+    disph_v2d q, wv, ws, dws;                                                            \
+    DISPH_V2_LOAD(q, r + m);                                                             \
+    DISPH_V2_LOAD(wv, w + m);                                                            \
+    q = q * i2h;                                                                         \
+    disph_kernel_shape2(T, D1, q, &ws, &dws);                                           \
+    DISPH_V2_STORE(dwl + m, dws);                                                        \
+    x += wv * ws;                                                                        \
+    y -= wv * q * dws;                                                                   \
+    c -= (disph_v2i)(q < 1.0);                                                           \
   }
-static void sums(const scratch *s, int type, int dim, double h, double *X, double *Y, int *cnt) {
+#else
+#define SUMS_LOOP(T, D1)                                                                  \
+  for (int m = 0; m < nlp; m += DISPH_LANES)                                             \
+    for (int l = 0; l < DISPH_LANES; l++) {                                              \
+      const double q = r[m + l] * i2h;                                                   \
+      double ws, dws;                                                                    \
+      disph_kernel_shape(T, D1, q, &ws, &dws);                                           \
+      dwl[m + l] = dws;                                                                  \
+      x[l] += w[m + l] * ws;                                                             \
+      y[l] -= w[m + l] * q * dws;                                                        \
+      c[l] += q < 1.0;                                                                   \
+    }
+#endif
+static void sums(scratch *s, int type, int dim, double h, double *X, double *Y, int *cnt) {
   const double i2h = 0.5 / h;
   const double *restrict r = s->r, *restrict w = s->w;
-  const int nl = s->nl;
-  double x = 0, y = 0;
-  int c = 0;
+  double *restrict dwl = s->dw;
+  const int nlp = s->nlp;
+#ifdef DISPH_SIMD
+  disph_v2d x = DISPH_V2_SET1(0.0), y = DISPH_V2_SET1(0.0);
+  disph_v2i c = {0, 0};
+#else
+  double x[DISPH_LANES] = {0}, y[DISPH_LANES] = {0};
+  long long c[DISPH_LANES] = {0};
+#endif
   DISPH_KERNEL_DISPATCH(type, dim, SUMS_LOOP);
-  *X = x;
-  *Y = y;
-  *cnt = c;
+  *X = x[0] + x[1];
+  *Y = y[0] + y[1];
+  *cnt = (int)(c[0] + c[1]);
+}
+
+/* Velocity divergence and curl sums of particle k from the list and the w'(s)
+ * of its last sums (zero for s >= 1 and for the padding; the self term,
+ * r = 0, is skipped): sum_j w_j w'(s)/r (v_ij . x_ij) and the curl's
+ * components, one partial sum per lane. */
+#ifdef DISPH_SIMD
+#define V2_GATHER(v, a, i0, i1) ((v) = (disph_v2d){(a)[i0], (a)[i1]})
+#endif
+static void divcurl(const disph_ctx *ctx, const scratch *s, const disph_cand *b, size_t k,
+                    double out[4]) {
+  const double *xi = ctx->pos + 3 * k, *vi = ctx->vel + 3 * k;
+  const double *restrict bx = b->x, *restrict by = b->y, *restrict bz = b->z;
+  const int *restrict bj = b->j, *restrict ix = s->ix;
+  const double *restrict vel = ctx->vel, *restrict r = s->r, *restrict w = s->w,
+                         *restrict dw = s->dw;
+  const int nlp = s->nlp;
+#ifdef DISPH_SIMD
+  const disph_v2d zero = DISPH_V2_SET1(0.0);
+  disph_v2d dv = zero, cx = zero, cy = zero, cz = zero;
+  for (int m = 0; m < nlp; m += DISPH_LANES) {
+    disph_v2d rm, wm, dwm, ex, ey, ez, vx, vy, vz;
+    DISPH_V2_LOAD(rm, r + m);
+    DISPH_V2_LOAD(wm, w + m);
+    DISPH_V2_LOAD(dwm, dw + m);
+    const int b0 = ix[m], b1 = ix[m + 1];
+    const size_t j0 = 3 * (size_t)bj[b0], j1 = 3 * (size_t)bj[b1];
+    V2_GATHER(ex, bx, b0, b1);
+    V2_GATHER(ey, by, b0, b1);
+    V2_GATHER(ez, bz, b0, b1);
+    V2_GATHER(vx, vel, j0, j1);
+    V2_GATHER(vy, vel + 1, j0, j1);
+    V2_GATHER(vz, vel + 2, j0, j1);
+    ex = xi[0] - ex, ey = xi[1] - ey, ez = xi[2] - ez;
+    vx = vi[0] - vx, vy = vi[1] - vy, vz = vi[2] - vz;
+    const disph_v2d g = DISPH_SEL2(rm > 0.0, wm * dwm / rm, zero);
+    dv += g * (vx * ex + vy * ey + vz * ez);
+    cx += g * (vy * ez - vz * ey);
+    cy += g * (vz * ex - vx * ez);
+    cz += g * (vx * ey - vy * ex);
+  }
+#else
+  double dv[DISPH_LANES] = {0}, cx[DISPH_LANES] = {0}, cy[DISPH_LANES] = {0},
+         cz[DISPH_LANES] = {0};
+  for (int m = 0; m < nlp; m += DISPH_LANES)
+    for (int l = 0; l < DISPH_LANES; l++) {
+      const int bm = ix[m + l];
+      const double *vj = vel + 3 * (size_t)bj[bm];
+      const double ex = xi[0] - bx[bm], ey = xi[1] - by[bm], ez = xi[2] - bz[bm];
+      const double vx = vi[0] - vj[0], vy = vi[1] - vj[1], vz = vi[2] - vj[2];
+      const double g = r[m + l] > 0.0 ? w[m + l] * dw[m + l] / r[m + l] : 0.0;
+      dv[l] += g * (vx * ex + vy * ey + vz * ez);
+      cx[l] += g * (vy * ez - vz * ey);
+      cy[l] += g * (vz * ex - vx * ez);
+      cz[l] += g * (vx * ey - vy * ex);
+    }
+#endif
+  out[0] = dv[0] + dv[1];
+  out[1] = cx[0] + cx[1];
+  out[2] = cy[0] + cy[1];
+  out[3] = cz[0] + cz[1];
 }
 
 typedef struct dens_out {
@@ -142,12 +271,6 @@ int disph_density_run(disph_ctx *ctx) {
     return disph_ctx_seterr(ctx, DISPH_ERR_NOMEM, "out of memory in the density pass");
   }
   sch->weights(ctx, wts);
-  memcpy(o.h, ctx->h, n * sizeof(double));
-  memcpy(o.S, ctx->S, n * sizeof(double));
-  memcpy(o.f, ctx->f, n * sizeof(double));
-  memcpy(o.nngb, ctx->nngb, n * sizeof(double));
-  memcpy(o.divv, ctx->divv, n * sizeof(double));
-  memcpy(o.curlv, ctx->curlv, n * sizeof(double));
 
   long bad = -1; /* caller index of the failing particle with the smallest index */
   int bad_code = DISPH_OK;
@@ -160,19 +283,43 @@ int disph_density_run(disph_ctx *ctx) {
     int itmax = 0;
 #pragma omp for schedule(dynamic, 4)
     for (int l = 0; l < ctx->tree.ngroups; l++) {
-      const disph_cell *c = &ctx->tree.cells[ctx->tree.groups[l]];
+      const int gi = ctx->tree.groups[l];
+      const disph_cell *c = &ctx->tree.cells[gi];
+      const int gend = c->start + c->count;
       double Rg = 0;
-      for (int k = c->start; k < c->start + c->count; k++)
+      for (int k = c->start; k < gend; k++) {
+        /* what this pass does not compute keeps its value (written here,
+         * in parallel, rather than copied up front) */
+        if (!ctx->active[k]) {
+          o.h[k] = ctx->h[k], o.S[k] = ctx->S[k], o.f[k] = ctx->f[k];
+          o.nngb[k] = ctx->nngb[k];
+        }
+        if (!ctx->active[k] || !balsara) o.divv[k] = ctx->divv[k], o.curlv[k] = ctx->curlv[k];
         if (ctx->active[k] && H_MARGIN * 2.0 * ctx->h[k] > Rg) Rg = H_MARGIN * 2.0 * ctx->h[k];
+      }
       if (Rg == 0) continue;
       s.nr = 0;
       int fail = disph_cells_walk(ctx, c->lo, c->hi, Rg, 0, &s.rng, &s.nr, &s.cr);
-      for (int k = c->start; !fail && k < c->start + c->count; k++) {
+      /* the leaves of the group follow it in the cell array (preorder) */
+      for (int lc = gi; !fail && lc < ctx->tree.ncells && ctx->tree.cells[lc].start < gend; lc++) {
+        const disph_cell *lf = &ctx->tree.cells[lc];
+        if (lf->left >= 0) continue;
+        double Rl = 0;
+        for (int k = lf->start; k < lf->start + lf->count; k++)
+          if (ctx->active[k] && H_MARGIN * 2.0 * ctx->h[k] > Rl) Rl = H_MARGIN * 2.0 * ctx->h[k];
+        if (Rl == 0) continue;
+        if (disph_cand_fill(ctx, &s.lb, s.rng, s.nr, lf->lo, lf->hi, Rl, 0, wts)) {
+          fail = 1;
+          break;
+        }
+      for (int k = lf->start; !fail && k < lf->start + lf->count; k++) {
         if (!ctx->active[k]) continue;
         const double wi = wts[k];
-        double h = ctx->h[k], R = H_MARGIN * 2.0 * h;
-        const disph_range *cur = s.rng; /* ranges the list was built from */
-        if (build_list(ctx, &s, cur, s.nr, (size_t)k, R, wts)) {
+        const double *xi = ctx->pos + 3 * (size_t)k;
+        double h = ctx->h[k], R = L_MARGIN * 2.0 * h;
+        if (R > Rl) R = Rl;
+        const disph_cand *cur = &s.lb; /* candidates the list was built from */
+        if (build_list(&s, cur, xi, R)) {
           fail = 1;
           break;
         }
@@ -207,16 +354,30 @@ int disph_density_run(disph_ctx *ctx) {
             hn = 0.5 * ((lo > h ? lo : h) + hmax);
           }
           h = hn;
-          if (2.0 * h > R) { /* outside the list: walk again for this particle */
-            R = H_MARGIN * 2.0 * h;
-            s.no = 0;
-            const double *x = ctx->pos + 3 * (size_t)k;
-            if (disph_cells_walk(ctx, x, x, R, 0, &s.own, &s.no, &s.co) ||
-                build_list(ctx, &s, s.own, s.no, (size_t)k, R, wts)) {
+          if (2.0 * h > R) { /* outside the list: rebuild it */
+            R = L_MARGIN * 2.0 * h;
+            if (R <= Rl) { /* still inside the leaf's candidates */
+              cur = &s.lb;
+            } else { /* walk again for this particle */
+              R = H_MARGIN * 2.0 * h;
+              s.no = 0;
+              if (disph_cells_walk(ctx, xi, xi, R, 0, &s.own, &s.no, &s.co) ||
+                  disph_cand_fill(ctx, &s.ob, s.own, s.no, xi, xi, R, 0, wts)) {
+                fail = 1;
+                break;
+              }
+              cur = &s.ob;
+            }
+            if (build_list(&s, cur, xi, R)) {
               fail = 1;
               break;
             }
-            cur = s.own;
+          } else if (4.0 * L_MARGIN * h < R) { /* list far too long: shorten it */
+            R = L_MARGIN * 2.0 * h;
+            if (build_list(&s, cur, xi, R)) {
+              fail = 1;
+              break;
+            }
           }
         }
         if (fail) break;
@@ -243,29 +404,14 @@ int disph_density_run(disph_ctx *ctx) {
         o.f[k] = gradh ? (double)dim * X / Y : 1.0;
         o.nngb[k] = cnt;
         if (balsara) {
-          const double *vi = ctx->vel + 3 * (size_t)k;
-          double dv = 0, cx = 0, cy = 0, cz = 0;
-          for (int m = 0; m < s.nl; m++) {
-            const double q = s.r[m] * i2h;
-            if (q >= 1.0 || s.r[m] == 0.0) continue;
-            double ws, dws;
-            disph_kernel_shape(ktype, dim, q, &ws, &dws);
-            const double g = s.w[m] * norm * dws * i2h / s.r[m]; /* w_j dW/dr / r */
-            const double *vj = ctx->vel + 3 * (size_t)s.j[m];
-            const double vx = vi[0] - vj[0], vy = vi[1] - vj[1], vz = vi[2] - vj[2];
-            const double *sh = cur[s.ra[m]].shift, *xj = ctx->pos + 3 * (size_t)s.j[m];
-            const double ex = ctx->pos[3 * (size_t)k] - xj[0] - sh[0];
-            const double ey = ctx->pos[3 * (size_t)k + 1] - xj[1] - sh[1];
-            const double ez = ctx->pos[3 * (size_t)k + 2] - xj[2] - sh[2];
-            dv += g * (vx * ex + vy * ey + vz * ez);
-            cx += g * (vy * ez - vz * ey);
-            cy += g * (vz * ex - vx * ez);
-            cz += g * (vx * ey - vy * ex);
-          }
-          const double iS = 1.0 / o.S[k];
+          double dc[4];
+          divcurl(ctx, &s, cur, (size_t)k, dc);
+          const double dv = dc[0], cx = dc[1], cy = dc[2], cz = dc[3];
+          const double iS = norm * i2h / o.S[k]; /* dW/dr = norm i2h w'(s) */
           o.divv[k] = -dv * iS;
           o.curlv[k] = sqrt(cx * cx + cy * cy + cz * cz) * iS;
         }
+      }
       }
       if (fail) {
 #pragma omp critical
@@ -277,7 +423,8 @@ int disph_density_run(disph_ctx *ctx) {
     }
 #pragma omp critical
     if (itmax > itmax_all) itmax_all = itmax;
-    free(s.rng), free(s.own), free(s.r), free(s.w), free(s.ra), free(s.j);
+    free(s.rng), free(s.own), free(s.r), free(s.w), free(s.dw), free(s.ix);
+    disph_cand_free(&s.lb), disph_cand_free(&s.ob);
   }
   free(wts);
   if (bad_code != DISPH_OK) {
@@ -287,6 +434,9 @@ int disph_density_run(disph_ctx *ctx) {
   free(ctx->h), free(ctx->S), free(ctx->f), free(ctx->nngb), free(ctx->divv), free(ctx->curlv);
   ctx->h = o.h, ctx->S = o.S, ctx->f = o.f, ctx->nngb = o.nngb, ctx->divv = o.divv,
   ctx->curlv = o.curlv;
+  const int nt = DISPH_PAR_THREADS(ctx, n);
+  (void)nt; /* unused without OpenMP */
+#pragma omp parallel for num_threads(nt) schedule(static)
   for (size_t k = 0; k < n; k++) {
     if (!ctx->active[k]) continue;
     sch->finalise_density(ctx, k);

@@ -11,13 +11,22 @@
 #ifdef _OPENMP
 #include <omp.h>
 static inline int disph_omp_max_threads(void) { return omp_get_max_threads(); }
+static inline int disph_omp_thread(void) { return omp_get_thread_num(); }
+static inline int disph_omp_nthreads(void) { return omp_get_num_threads(); }
 #else
 static inline int disph_omp_max_threads(void) { return 1; }
+static inline int disph_omp_thread(void) { return 0; }
+static inline int disph_omp_nthreads(void) { return 1; }
 #endif
 /* Threads for a parallel region: DISPH_PARAM_NUM_THREADS, 0 = OpenMP default. */
 #define DISPH_NTHREADS(ctx)                                                                \
   ((int)(ctx)->param[DISPH_PARAM_NUM_THREADS] > 0 ? (int)(ctx)->param[DISPH_PARAM_NUM_THREADS] \
                                                   : disph_omp_max_threads())
+
+/* O(n) loops run in parallel only above this size (thread start-up costs
+ * more than the loop below it). */
+#define DISPH_PAR_MIN 16384
+#define DISPH_PAR_THREADS(ctx, n) ((n) >= DISPH_PAR_MIN ? DISPH_NTHREADS(ctx) : 1)
 
 #define DISPH_NPARAM 29      /* parameter ids are 1 .. DISPH_NPARAM - 1 */
 #define DISPH_NFIELD 19      /* field ids are 0 .. DISPH_NFIELD - 1     */
@@ -25,7 +34,10 @@ static inline int disph_omp_max_threads(void) { return 1; }
 
 /* Linked-cell hierarchy: particles sorted along a Morton curve, cells split
  * by key bits (an adaptive octree of cells), leaf cells hold at most
- * DISPH_LEAF_SIZE particles and are the groups the pair loops run over. */
+ * DISPH_LEAF_SIZE particles.  Cells are numbered in preorder, so a cell's
+ * subtree follows it in the array.  The pair loops walk the tree once per
+ * group (a cell of at most DISPH_GROUP_SIZE particles) and gather the
+ * candidates of each of its leaves into a flat buffer (disph_cand). */
 typedef struct disph_cell {
   double lo[3], hi[3]; /* tight bounding box of the particles in the cell */
   double hmax;         /* largest smoothing length in the cell            */
@@ -102,6 +114,42 @@ void disph_cells_free(disph_tree *t);
  * is closer than max(R, use_hmax ? 2 hmax : 0).  Appends to *out (grown). */
 int disph_cells_walk(const disph_ctx *ctx, const double lo[3], const double hi[3], double R,
                      int use_hmax, disph_range **out, int *nout, int *cap);
+
+/* A flat candidate buffer: the particles of the ranges near one leaf cell,
+ * positions already shifted into the right periodic image, one array per
+ * quantity so that the per-particle distance loops are contiguous and
+ * vectorise.  `a` carries one per-particle value chosen by the caller (a
+ * weight, or (2h)^2). */
+typedef struct disph_cand {
+  double *x, *y, *z, *a;
+  int *j; /* sorted particle index */
+  int n, cap; /* n is a multiple of DISPH_LANES: padded with entries at
+                 infinity (a = 0, j = the last real one) */
+} disph_cand;
+
+void disph_cand_free(disph_cand *b);
+/* Fill b (replacing its content) with the particles of the ranges whose
+ * shifted box is closer to [lo, hi] than max(R, use_reach ? reach : 0);
+ * a[m] = aux[j]; padded (see above).  Returns 0, or -1 when out of memory. */
+int disph_cand_fill(const disph_ctx *ctx, disph_cand *b, const disph_range *rng, int nr,
+                    const double lo[3], const double hi[3], double R, int use_reach,
+                    const double *aux);
+
+/* Store the particles [start, start+count) unshifted after the b->n
+ * candidates (b->n is unchanged): a particle's own entry for padding. */
+int disph_cand_append(const disph_ctx *ctx, disph_cand *b, int start, int count,
+                      const double *aux);
+
+/* Bit iteration for the list compactions. */
+#if defined(__GNUC__)
+#define DISPH_CTZ64(x) __builtin_ctzll(x)
+#else
+static inline int DISPH_CTZ64(uint64_t x) {
+  int n = 0;
+  while (!(x & 1)) x >>= 1, n++;
+  return n;
+}
+#endif
 
 /* Squared distance from point x to the (shifted) box of range r; unused
  * axes are 0 for particles and boxes alike. */

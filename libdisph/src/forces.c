@@ -11,24 +11,22 @@
  *   w = v_ij . e_ij < 0:  Pi_ij = -(alpha/2) Fbar (c_i + c_j - beta w) w / rhobar
  *   a_i -= m_j Pi_ij gbar,   du_i/dt += 1/2 m_j Pi_ij v_ij . gbar
  * Pairs are all j != i with r_ij < max(2h_i, 2h_j) (gather over both
- * supports, so results do not depend on the order of i and j or on threads). */
+ * supports, so results do not depend on the order of i and j or on threads).
+ * As in the density pass, one walk per group gives candidate ranges (with
+ * the cells' hmax), each leaf gathers its candidates into a flat buffer and
+ * each particle compacts its pair list from it; the pair terms run two pairs
+ * at a time (SIMD lanes, one partial sum per lane, added in a fixed order). */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "disph_internal.h"
 
-/* What the pair loop reads of a neighbour, packed into one 128-byte record
- * (two cache lines, one page) instead of fifteen separate arrays. */
-typedef struct jrec {
-  double x, y, z, vx, vy, vz;
-  double i2h, nrm; /* 1/(2h) and sigma/(2h)^(D+1): dW/dr = nrm w'(r i2h) */
-  double B, D, cs, rho, F, mass, A, C;
-} jrec;
-
+/* What the pair loop reads of a particle: one array per quantity (a run of
+ * eight neighbours shares a cache line in each). */
 typedef struct fdata {
-  const jrec *J;
-  const double *pos, *H2;
+  const double *pos, *vel, *H2, *i2h, *nrm; /* 1/(2h), sigma/(2h)^(D+1): dW/dr = nrm w'(r i2h) */
+  const double *A, *B, *C, *D, *cs, *rho, *F, *mass;
   int ktype, dim;
   double alpha, beta;
 } fdata;
@@ -38,8 +36,8 @@ typedef struct fout {
 } fout;
 
 typedef struct flist {
-  int *j, *ra;
-  double *r2;
+  int *ix;    /* index into the candidate buffer */
+  double *r2; /* squared distance */
   int cap;
 } flist;
 
@@ -47,108 +45,174 @@ static int flist_grow(flist *l, int need) {
   if (need <= l->cap) return 0;
   int c = l->cap ? l->cap : 512;
   while (c < need) c *= 2;
-  int *j = realloc(l->j, (size_t)c * sizeof *j);
-  if (j) l->j = j;
-  int *ra = realloc(l->ra, (size_t)c * sizeof *ra);
-  if (ra) l->ra = ra;
+  int *ix = realloc(l->ix, (size_t)c * sizeof *ix);
+  if (ix) l->ix = ix;
   double *r2 = realloc(l->r2, (size_t)c * sizeof *r2);
   if (r2) l->r2 = r2;
-  if (!j || !ra || !r2) return -1;
+  if (!ix || !r2) return -1;
   l->cap = c;
   return 0;
 }
 
-/* Pairs of particle k: j != i with r_ij < max(2h_i, 2h_j), compacted
- * branch-free from the candidate ranges. */
-static int force_list(const fdata *fd, const disph_ctx *ctx, const disph_range *rng, int nr,
-                      size_t k, flist *l) {
-  const double *xi = fd->pos + 3 * k;
-  const double Hi2 = fd->H2[k], Hi = sqrt(Hi2);
+/* Pairs of particle k: j != i with r_ij < max(2h_i, 2h_j) among the
+ * candidates b (distances of 64 candidates at a time with a bit mask of the
+ * pairs, whose set bits are then stored in ascending order), padded up to
+ * DISPH_LANES with entries that contribute nothing: particle i itself
+ * (buffer entry `self`, at zero separation) seen at r = 2 H_i, where both
+ * kernels vanish.  Returns the padded length. */
+static int force_list(const disph_cand *b, double x0, double y0, double z0, double Hi2, int self,
+                      flist *l, int *nlp) {
+  const int nb = b->n;
+  if (flist_grow(l, 2 * nb + DISPH_LANES)) return -1;
+  const double *restrict bx = b->x, *restrict by = b->y, *restrict bz = b->z;
+  const double *restrict H2 = b->a;
+  double *restrict d2 = l->r2 + nb + DISPH_LANES; /* scratch */
+  double *restrict rl = l->r2;
+  int *restrict il = l->ix;
   int nl = 0;
-  for (int a = 0; a < nr; a++) {
-    const disph_range *rg = &rng[a];
-    const double Rc = rg->reach > Hi ? rg->reach : Hi;
-    if (disph_range_dist2(rg, xi) >= Rc * Rc) continue;
-    if (flist_grow(l, nl + rg->count)) return -1;
-    double *restrict r2 = l->r2 + nl;
-    disph_dist2_run(ctx, rg->start, rg->count, xi[0] - rg->shift[0], xi[1] - rg->shift[1],
-                    xi[2] - rg->shift[2], r2);
-    int *restrict jl = l->j, *restrict ral = l->ra;
-    double *restrict rl = l->r2;
-    const double *restrict H2 = fd->H2 + rg->start;
-    for (int m = 0; m < rg->count; m++) { /* branch-free compaction, in place */
-      const double d2 = r2[m], Hj2 = H2[m];
-      rl[nl] = d2;
-      jl[nl] = rg->start + m;
-      ral[nl] = a;
-      nl += (d2 < (Hi2 > Hj2 ? Hi2 : Hj2)) & (d2 > 0.0);
+  for (int base = 0; base < nb; base += 64) {
+    const int end = base + 64 < nb ? base + 64 : nb;
+    uint64_t word = 0;
+#ifdef DISPH_SIMD
+    for (int m = base; m < end; m += 2) {
+      disph_v2d dx, dy, dz, hj2;
+      DISPH_V2_LOAD(dx, bx + m);
+      DISPH_V2_LOAD(dy, by + m);
+      DISPH_V2_LOAD(dz, bz + m);
+      DISPH_V2_LOAD(hj2, H2 + m);
+      dx -= x0, dy -= y0, dz -= z0;
+      const disph_v2d q = dx * dx + dy * dy + dz * dz;
+      DISPH_V2_STORE(d2 + m, q);
+      const unsigned in = (disph_v2_ltbits(q, DISPH_V2_SET1(Hi2)) | disph_v2_ltbits(q, hj2)) &
+                          disph_v2_ltbits(DISPH_V2_SET1(0.0), q);
+      word |= (uint64_t)in << (m - base);
+    }
+#else
+    for (int m = base; m < end; m++) {
+      const double dx = bx[m] - x0, dy = by[m] - y0, dz = bz[m] - z0;
+      const double q = dx * dx + dy * dy + dz * dz;
+      d2[m] = q;
+      word |= (uint64_t)(((q < Hi2) | (q < H2[m])) & (q > 0.0)) << (m - base);
+    }
+#endif
+    while (word) {
+      const int m = base + DISPH_CTZ64(word);
+      word &= word - 1;
+      rl[nl] = d2[m];
+      il[nl] = m;
+      nl++;
     }
   }
+  *nlp = nl;
+  for (; nl % DISPH_LANES; nl++) rl[nl] = 4.0 * Hi2, il[nl] = self;
   return nl;
 }
 
-#define FORCE_LOOP(KT, KD)                                                                     \
-  for (int m = 0; m < nl; m++) {                                                              \
-    const jrec *pj = J + l->j[m];                                                             \
-    const double *sh = rng[l->ra[m]].shift;                                                   \
-    const double dx = xs - sh[0] - pj->x;                                                     \
-    const double dy = ys - sh[1] - pj->y;                                                     \
-    const double dz = zs - sh[2] - pj->z;                                                     \
-    const double r = sqrt(l->r2[m]), ir = 1.0 / r;                                            \
-    double w_, dwi, dwj;                                                                      \
-    disph_kernel_shape(KT, KD, r * i2hi, &w_, &dwi);                                          \
-    disph_kernel_shape(KT, KD, r * pj->i2h, &w_, &dwj);                                       \
-    const double gi = nrmi * dwi * ir, gj = pj->nrm * dwj * ir; /* dW/dr / r */              \
-    const double vx = vxi - pj->vx, vy = vyi - pj->vy, vz = vzi - pj->vz;                     \
-    const double vdx = vx * dx + vy * dy + vz * dz;                                           \
-    const double AB = Ai * pj->B;                                                             \
-    const double gbar = 0.5 * (gi + gj);                                                      \
-    double coef;                                                                              \
+/* The pair terms, written once for scalars and SIMD lanes (T, SEL, SQRT,
+ * SHAPE, ZERO); r2, dx, dy, dz, vx, vy, vz (v_ij), and the neighbour's
+ * i2hj, nrmj, Bj, Dj, csj, rhoj, Fj, mj are in scope; AX .. VS accumulate. */
+#define PAIR_TERMS(T, SEL, SQRT, SHAPE, ZERO, KT, KD, AX, AY, AZ, DU, VS)                      \
+  do {                                                                                        \
+    const T r = SQRT(r2), ir = 1.0 / r;                                                       \
+    T w_, dwi, dwj;                                                                           \
+    SHAPE(KT, KD, r * i2hi, &w_, &dwi);                                                       \
+    SHAPE(KT, KD, r * i2hj, &w_, &dwj);                                                       \
+    const T gi = nrmi * dwi * ir, gj = nrmj * dwj * ir; /* dW/dr / r */                      \
+    const T vdx = vx * dx + vy * dy + vz * dz;                                                \
+    const T AB = Ai * Bj;                                                                     \
+    const T gbar = 0.5 * (gi + gj);                                                           \
+    T coef;                                                                                   \
     if (GRADH) {                                                                              \
-      coef = AB * gi + Ci * pj->D * gj;                                                       \
-      du += AB * gi * vdx;                                                                    \
+      coef = AB * gi + Ci * Dj * gj;                                                          \
+      DU += AB * gi * vdx;                                                                    \
     } else {                                                                                  \
-      coef = (AB + Ci * pj->D) * gbar;                                                        \
-      du += AB * gbar * vdx;                                                                  \
+      coef = (AB + Ci * Dj) * gbar;                                                           \
+      DU += AB * gbar * vdx;                                                                  \
     }                                                                                         \
-    const double w = vdx * ir;                                                                \
-    const double wneg = w < 0.0 ? w : 0.0;                                                    \
-    const double vs = ci + pj->cs - beta * wneg;                                              \
-    vsig = vs > vsig ? vs : vsig;                                                             \
+    const T w = vdx * ir;                                                                     \
+    const T wneg = SEL(w < 0.0, w, ZERO);                                                     \
+    const T vs = ci + csj - beta * wneg;                                                      \
+    VS = SEL(vs > VS, vs, VS);                                                                \
     if (AV) { /* Pi_ij vanishes for receding pairs through wneg = 0 */                        \
-      const double Pi = -half_alpha * 0.5 * (Fi + pj->F) * vs * wneg / (0.5 * (rhoi + pj->rho)); \
-      const double mPi = pj->mass * Pi * gbar;                                                \
+      const T Pi = -half_alpha * 0.5 * (Fi + Fj) * vs * wneg / (0.5 * (rhoi + rhoj));         \
+      const T mPi = mj * Pi * gbar;                                                           \
       coef += mPi;                                                                            \
-      du += 0.5 * mPi * vdx;                                                                  \
+      DU += 0.5 * mPi * vdx;                                                                  \
     }                                                                                         \
-    ax -= coef * dx;                                                                          \
-    ay -= coef * dy;                                                                          \
-    az -= coef * dz;                                                                          \
-  }
+    AX -= coef * dx;                                                                          \
+    AY -= coef * dy;                                                                          \
+    AZ -= coef * dz;                                                                          \
+  } while (0)
 
-static inline int force_one(const fdata *fd, const disph_ctx *ctx, const disph_range *rng, int nr,
-                            size_t k, fout *o, flist *l, const int GRADH, const int AV) {
-  const int nl = force_list(fd, ctx, rng, nr, k, l);
+#define SQRT1(x) sqrt(x)
+#ifdef DISPH_SIMD
+#define G2(f) ((disph_v2d){fd->f[j0], fd->f[j1]})
+#define FORCE_LOOP(KT, KD)                                                                     \
+  for (int m = 0; m < nl; m += 2) {                                                           \
+    const int b0 = l->ix[m], b1 = l->ix[m + 1];                                               \
+    const size_t j0 = (size_t)bj[b0], j1 = (size_t)bj[b1];                                    \
+    disph_v2d r2;                                                                             \
+    DISPH_V2_LOAD(r2, l->r2 + m);                                                             \
+    const disph_v2d dx = xs - (disph_v2d){bx[b0], bx[b1]};                                    \
+    const disph_v2d dy = ys - (disph_v2d){by[b0], by[b1]};                                    \
+    const disph_v2d dz = zs - (disph_v2d){bz[b0], bz[b1]};                                    \
+    const disph_v2d vx = vxi - (disph_v2d){vel[3 * j0], vel[3 * j1]};                         \
+    const disph_v2d vy = vyi - (disph_v2d){vel[3 * j0 + 1], vel[3 * j1 + 1]};                 \
+    const disph_v2d vz = vzi - (disph_v2d){vel[3 * j0 + 2], vel[3 * j1 + 2]};                 \
+    const disph_v2d i2hj = G2(i2h), nrmj = G2(nrm), Bj = G2(B), Dj = G2(D), csj = G2(cs);     \
+    const disph_v2d rhoj = G2(rho), Fj = G2(F), mj = G2(mass);                                \
+    PAIR_TERMS(disph_v2d, DISPH_SEL2, disph_v2_sqrt, disph_kernel_shape2, zero, KT, KD, ax,   \
+               ay, az, du, vsig);                                                             \
+  }
+#else
+#define FORCE_LOOP(KT, KD)                                                                     \
+  for (int m = 0; m < nl; m += DISPH_LANES)                                                   \
+    for (int q = 0; q < DISPH_LANES; q++) {                                                   \
+      const int bm = l->ix[m + q];                                                            \
+      const size_t j = (size_t)bj[bm];                                                        \
+      const double r2 = l->r2[m + q];                                                         \
+      const double dx = xs - bx[bm], dy = ys - by[bm], dz = zs - bz[bm];                      \
+      const double vx = vxi - vel[3 * j], vy = vyi - vel[3 * j + 1], vz = vzi - vel[3 * j + 2]; \
+      const double i2hj = fd->i2h[j], nrmj = fd->nrm[j], Bj = fd->B[j], Dj = fd->D[j];        \
+      const double csj = fd->cs[j], rhoj = fd->rho[j], Fj = fd->F[j], mj = fd->mass[j];       \
+      PAIR_TERMS(double, DISPH_SEL1, SQRT1, disph_kernel_shape, 0.0, KT, KD, ax[q], ay[q],    \
+                 az[q], du[q], vsig[q]);                                                      \
+    }
+#endif
+
+static inline int force_one(const fdata *fd, const disph_cand *b, size_t k, int self, fout *o,
+                            flist *l, const int GRADH, const int AV) {
+  const double *xi = fd->pos + 3 * k, *vi = fd->vel + 3 * k, *restrict vel = fd->vel;
+  int nreal;
+  const int nl = force_list(b, xi[0], xi[1], xi[2], fd->H2[k], self, l, &nreal);
   if (nl < 0) return -1;
-  const jrec *J = fd->J, *pi = J + k;
-  const double xs = pi->x, ys = pi->y, zs = pi->z, vxi = pi->vx, vyi = pi->vy, vzi = pi->vz;
-  const double i2hi = pi->i2h, nrmi = pi->nrm;
-  const double Ai = pi->A, Ci = pi->C, ci = pi->cs, rhoi = pi->rho, Fi = pi->F;
+  const double *restrict bx = b->x, *restrict by = b->y, *restrict bz = b->z;
+  const int *restrict bj = b->j;
+  const double xs = xi[0], ys = xi[1], zs = xi[2], vxi = vi[0], vyi = vi[1], vzi = vi[2];
+  const double i2hi = fd->i2h[k], nrmi = fd->nrm[k];
+  const double Ai = fd->A[k], Ci = fd->C[k], ci = fd->cs[k], rhoi = fd->rho[k], Fi = fd->F[k];
   const double half_alpha = 0.5 * fd->alpha, beta = fd->beta;
-  double ax = 0, ay = 0, az = 0, du = 0, vsig = 2.0 * ci;
+#ifdef DISPH_SIMD
+  const disph_v2d zero = DISPH_V2_SET1(0.0);
+  disph_v2d ax = zero, ay = zero, az = zero, du = zero, vsig = DISPH_V2_SET1(2.0 * ci);
+#else
+  double ax[DISPH_LANES] = {0}, ay[DISPH_LANES] = {0}, az[DISPH_LANES] = {0},
+         du[DISPH_LANES] = {0}, vsig[DISPH_LANES];
+  for (int q = 0; q < DISPH_LANES; q++) vsig[q] = 2.0 * ci;
+#endif
   DISPH_KERNEL_DISPATCH(fd->ktype, fd->dim, FORCE_LOOP);
-  o->acc[3 * k] = ax;
-  o->acc[3 * k + 1] = ay;
-  o->acc[3 * k + 2] = az;
-  o->dudt[k] = du;
-  o->vsig[k] = vsig;
+  o->acc[3 * k] = ax[0] + ax[1];
+  o->acc[3 * k + 1] = ay[0] + ay[1];
+  o->acc[3 * k + 2] = az[0] + az[1];
+  o->dudt[k] = du[0] + du[1];
+  o->vsig[k] = vsig[0] > vsig[1] ? vsig[0] : vsig[1];
   return 0;
 }
 
 #define FORCE_VARIANT(name, G, A)                                                             \
-  static int name(const fdata *f, const disph_ctx *c, const disph_range *r, int nr, size_t k, \
-                  fout *o, flist *l) {                                                        \
-    return force_one(f, c, r, nr, k, o, l, G, A);                                             \
+  static int name(const fdata *f, const disph_cand *b, size_t k, int self, fout *o,         \
+                  flist *l) {                                                                 \
+    return force_one(f, b, k, self, o, l, G, A);                                              \
   }
 FORCE_VARIANT(force_gradh_av, 1, 1)
 FORCE_VARIANT(force_gradh, 1, 0)
@@ -162,45 +226,39 @@ int disph_forces_run(disph_ctx *ctx) {
   disph_kernel_def kd;
   disph_kernel_init(&kd, disph_ctx_ipar(ctx, DISPH_PARAM_KERNEL), dim);
   fdata fd;
-  fd.pos = ctx->pos;
   fd.ktype = kd.type, fd.dim = dim;
   fd.alpha = ctx->param[DISPH_PARAM_AV_ALPHA];
   fd.beta = ctx->param[DISPH_PARAM_AV_BETA];
   const int gradh = disph_ctx_ipar(ctx, DISPH_PARAM_GRADH);
   const int av = fd.alpha > 0;
-  jrec *J = malloc(n * sizeof *J);
-  double *buf = malloc(5 * n * sizeof(double));
+  double *buf = malloc(7 * n * sizeof(double));
   fout o;
   o.acc = malloc(3 * n * sizeof(double));
   o.dudt = malloc(n * sizeof(double));
   o.vsig = malloc(n * sizeof(double));
   double *dt = malloc(n * sizeof(double));
-  if (!J || !buf || !o.acc || !o.dudt || !o.vsig || !dt) {
-    free(J), free(buf), free(o.acc), free(o.dudt), free(o.vsig), free(dt);
+  if (!buf || !o.acc || !o.dudt || !o.vsig || !dt) {
+    free(buf), free(o.acc), free(o.dudt), free(o.vsig), free(dt);
     return disph_ctx_seterr(ctx, DISPH_ERR_NOMEM, "out of memory in the force pass");
   }
-  double *H2 = buf;
-  fd.H2 = H2, fd.J = J;
+  double *H2 = buf, *i2h = buf + 5 * n, *nrm = buf + 6 * n;
   disph_coeffs cf = {buf + n, buf + 2 * n, buf + 3 * n, buf + 4 * n};
+  fd.pos = ctx->pos, fd.vel = ctx->vel, fd.H2 = H2, fd.i2h = i2h, fd.nrm = nrm;
+  fd.A = cf.A, fd.B = cf.B, fd.C = cf.C, fd.D = cf.D;
+  fd.cs = ctx->cs, fd.rho = ctx->rho, fd.F = ctx->balsara, fd.mass = ctx->mass;
+  const int nt = DISPH_PAR_THREADS(ctx, n);
+  (void)nt; /* unused without OpenMP */
+#pragma omp parallel for num_threads(nt) schedule(static)
   for (size_t k = 0; k < n; k++) {
     const double ih = 0.5 / ctx->h[k];
     double nr = kd.sigma * ih;
     for (int d = 0; d < dim; d++) nr *= ih;
     H2[k] = 4.0 * ctx->h[k] * ctx->h[k];
+    i2h[k] = ih;
+    nrm[k] = nr;
     sch->force_coeffs(ctx, k, &cf);
-    jrec *r = J + k;
-    r->x = ctx->pos[3 * k], r->y = ctx->pos[3 * k + 1], r->z = ctx->pos[3 * k + 2];
-    r->vx = ctx->vel[3 * k], r->vy = ctx->vel[3 * k + 1], r->vz = ctx->vel[3 * k + 2];
-    r->i2h = ih;
-    r->nrm = nr;
-    r->A = cf.A[k], r->B = cf.B[k], r->C = cf.C[k], r->D = cf.D[k];
-    r->cs = ctx->cs[k], r->rho = ctx->rho[k], r->F = ctx->balsara[k], r->mass = ctx->mass[k];
   }
-  memcpy(o.acc, ctx->acc, 3 * n * sizeof(double));
-  memcpy(o.dudt, ctx->dudt, n * sizeof(double));
-  memcpy(o.vsig, ctx->vsig, n * sizeof(double));
-  memcpy(dt, ctx->dt, n * sizeof(double));
-  int (*fn)(const fdata *, const disph_ctx *, const disph_range *, int, size_t, fout *, flist *) =
+  int (*fn)(const fdata *, const disph_cand *, size_t, int, fout *, flist *) =
       gradh ? (av ? force_gradh_av : force_gradh) : (av ? force_avg_av : force_avg);
   const double g[3] = {ctx->param[DISPH_PARAM_EXT_ACC_X], dim > 1 ? ctx->param[DISPH_PARAM_EXT_ACC_Y] : 0,
                        dim > 2 ? ctx->param[DISPH_PARAM_EXT_ACC_Z] : 0};
@@ -210,41 +268,65 @@ int disph_forces_run(disph_ctx *ctx) {
   {
     disph_range *rng = NULL;
     int nr = 0, cr = 0;
-    flist fl = {NULL, NULL, NULL, 0};
+    disph_cand cb;
+    memset(&cb, 0, sizeof cb);
+    flist fl = {NULL, NULL, 0};
 #pragma omp for schedule(dynamic, 4)
     for (int l = 0; l < ctx->tree.ngroups; l++) {
-      const disph_cell *c = &ctx->tree.cells[ctx->tree.groups[l]];
+      const int gi = ctx->tree.groups[l];
+      const disph_cell *c = &ctx->tree.cells[gi];
+      const int gend = c->start + c->count;
       double Rg = 0;
-      for (int k = c->start; k < c->start + c->count; k++)
-        if (ctx->active[k] && 2.0 * ctx->h[k] > Rg) Rg = 2.0 * ctx->h[k];
+      for (int k = c->start; k < gend; k++) {
+        if (!ctx->active[k]) { /* keeps its value (written here, in parallel) */
+          for (int d = 0; d < 3; d++) o.acc[3 * (size_t)k + d] = ctx->acc[3 * (size_t)k + d];
+          o.dudt[k] = ctx->dudt[k], o.vsig[k] = ctx->vsig[k], dt[k] = ctx->dt[k];
+        } else if (2.0 * ctx->h[k] > Rg) {
+          Rg = 2.0 * ctx->h[k];
+        }
+      }
       if (Rg == 0) continue;
       nr = 0;
-      if (disph_cells_walk(ctx, c->lo, c->hi, Rg, 1, &rng, &nr, &cr)) {
+      int fail = disph_cells_walk(ctx, c->lo, c->hi, Rg, 1, &rng, &nr, &cr);
+      /* the leaves of the group follow it in the cell array (preorder) */
+      for (int lc = gi; !fail && lc < ctx->tree.ncells && ctx->tree.cells[lc].start < gend; lc++) {
+        const disph_cell *lf = &ctx->tree.cells[lc];
+        if (lf->left >= 0) continue;
+        const int ls = lf->start, le = lf->start + lf->count;
+        double Rl = 0;
+        for (int k = ls; k < le; k++)
+          if (ctx->active[k] && 2.0 * ctx->h[k] > Rl) Rl = 2.0 * ctx->h[k];
+        if (Rl == 0) continue;
+        if (disph_cand_fill(ctx, &cb, rng, nr, lf->lo, lf->hi, Rl, 1, H2) ||
+            disph_cand_append(ctx, &cb, ls, lf->count, H2)) {
+          fail = 1;
+          break;
+        }
+        for (int k = ls; k < le; k++) {
+          if (!ctx->active[k]) continue;
+          if (ctx->flags[k] & DISPH_FLAG_FIXED) {
+            o.acc[3 * (size_t)k] = o.acc[3 * (size_t)k + 1] = o.acc[3 * (size_t)k + 2] = 0.0;
+            o.dudt[k] = 0.0;
+            o.vsig[k] = 2.0 * ctx->cs[k];
+          } else {
+            if (fn(&fd, &cb, (size_t)k, cb.n + (k - ls), &o, &fl)) {
+              fail = 1;
+              break;
+            }
+            for (int d = 0; d < 3; d++) o.acc[3 * (size_t)k + d] += g[d];
+          }
+          dt[k] = cfl * 2.0 * ctx->h[k] / o.vsig[k];
+        }
+      }
+      if (fail) {
 #pragma omp atomic write
         nomem = 1;
-        continue;
-      }
-      for (int k = c->start; k < c->start + c->count; k++) {
-        if (!ctx->active[k]) continue;
-        if (ctx->flags[k] & DISPH_FLAG_FIXED) {
-          o.acc[3 * (size_t)k] = o.acc[3 * (size_t)k + 1] = o.acc[3 * (size_t)k + 2] = 0.0;
-          o.dudt[k] = 0.0;
-          o.vsig[k] = 2.0 * ctx->cs[k];
-        } else {
-          if (fn(&fd, ctx, rng, nr, (size_t)k, &o, &fl)) {
-#pragma omp atomic write
-            nomem = 1;
-            break;
-          }
-          for (int d = 0; d < 3; d++) o.acc[3 * (size_t)k + d] += g[d];
-        }
-        dt[k] = cfl * 2.0 * ctx->h[k] / o.vsig[k];
       }
     }
-    free(rng), free(fl.j), free(fl.ra), free(fl.r2);
+    free(rng), free(fl.ix), free(fl.r2);
+    disph_cand_free(&cb);
   }
   free(buf);
-  free(J);
   if (nomem) {
     free(o.acc), free(o.dudt), free(o.vsig), free(dt);
     return disph_ctx_seterr(ctx, DISPH_ERR_NOMEM, "out of memory in the force pass");

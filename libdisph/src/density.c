@@ -324,19 +324,27 @@ int disph_density_run(disph_ctx *ctx) {
           break;
         }
         double lo = 0, hi = INFINITY, X = 0, Y = 0;
-        int cnt = 0, it, ok = 0;
+        int cnt = 0, it, ok = 0, nonphys = 0;
         const char *why = "did not converge";
         for (it = 1; it <= maxit; it++) {
           sums(&s, ktype, dim, h, &X, &Y, &cnt);
           const double G = CD[dim] * kd.sigma * X / wi;
+          if (!isfinite(G)) { /* w_i negligible next to its neighbours' weights */
+            why = "has a constraint weight too small against its neighbours' (u collapsed?)";
+            nonphys = 1;
+            break;
+          }
           if (G < N) lo = h;
           else hi = h;
           double hn;
           if (Y > 0) hn = h * exp(log(N / G) * X / Y);
           else hn = hi < INFINITY ? sqrt(h * hi) : 2.0 * h; /* no neighbour yet */
-          /* Grow by at most 2 per step (the list radius follows); shrink by at
-           * most 1024 (a far overshoot only costs bisection steps). */
-          hn = hn > 2.0 * h ? 2.0 * h : (hn < h / 1024.0 ? h / 1024.0 : hn);
+          /* Until the root is bracketed, grow by at most 2 per step (the list
+           * radius follows) and shrink by at most 1024; once it is, the
+           * bracket alone bounds the step (a cap there would crawl back from
+           * an overshoot at 2x per iteration). */
+          if (hi == INFINITY && hn > 2.0 * h) hn = 2.0 * h;
+          if (lo == 0 && hn < h / 1024.0) hn = h / 1024.0;
           if (fabs(hn - h) <= tol * h && Y > 0) {
             ok = 1;
             break;
@@ -388,10 +396,16 @@ int disph_density_run(disph_ctx *ctx) {
             const long ci = ctx->order[k];
             if (bad < 0 || ci < bad) {
               bad = ci;
-              bad_code = DISPH_ERR_NOT_CONVERGED;
-              snprintf(bad_msg, sizeof bad_msg,
-                       "h[%ld] %s after %d iterations (h = %g, initial %g, ngb = %g)", ci, why,
-                       it > maxit ? maxit : it, h, ctx->h[k], N);
+              bad_code = nonphys ? DISPH_ERR_NONPHYSICAL : DISPH_ERR_NOT_CONVERGED;
+              if (nonphys)
+                snprintf(bad_msg, sizeof bad_msg,
+                         "particle %ld %s: m u = %g (u = %g); a cold particle among hot ones "
+                         "(DISPH weights h by U = m u)",
+                         ci, why, wi, ctx->u[k]);
+              else
+                snprintf(bad_msg, sizeof bad_msg,
+                         "h[%ld] %s after %d iterations (h = %g, initial %g, ngb = %g)", ci, why,
+                         it > maxit ? maxit : it, h, ctx->h[k], N);
             }
           }
           continue;

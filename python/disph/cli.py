@@ -1,10 +1,11 @@
-"""Command line: ``python -m disph run|plot|scenes``.
+"""Command line: ``python -m disph run|plot|scenes|report``.
 
   python -m disph scenes
   python -m disph run <scene> [--scheme ssph|disph] [--kernel K] [--n N]
                       [--t-end T] [--out DIR] [--threads T] [--n-out K]
                       [--param name=value ...] [--no-progress]
   python -m disph plot DIR [--out PNGDIR]
+  python -m disph report [--quick] [--out DIR] [--threads T]
 
 ``run`` writes DIR/snapshot_NNNN.hdf5 (SWIFT layout; 0000 = initial state)
 and DIR/conserved.csv; ``plot`` writes PNGs (profiles against the exact
@@ -49,6 +50,11 @@ def build_parser():
     pl = sub.add_parser("plot", help="plot a run directory to PNGs")
     pl.add_argument("dir")
     pl.add_argument("--out", default=None, help="where PNGs go (default: DIR)")
+    from .report import add_arguments as _report_arguments
+
+    rp = sub.add_parser("report", help="work-precision report: error against run time "
+                        "for every formulation on the verification problems")
+    _report_arguments(rp)
     return p
 
 
@@ -93,6 +99,10 @@ def main(argv=None):
             h[-1]["step"], h[-1]["time"], sim.wall_seconds, (e1 - e0) / abs(e0) if e0 else e1 - e0,
             args.out))
         return 0
+    if args.command == "report":
+        from .report import run_from_args
+
+        return run_from_args(args)
     return 2
 
 

@@ -214,7 +214,8 @@ def sod_3d(n=64, cross=12, gamma=1.4, t_end=0.2):
     u = p / ((gamma - 1.0) * rho)
     h = _h_from_density(rho / m, 3)
     meta = dict(rho_l=rho_l, p_l=p_l, rho_r=rho_r, p_r=p_r, gamma=gamma, centre=0.0,
-                half_width=0.5, variant="classic", dx_high=d, dx_low=2 * d, reference="exact_riemann")
+                half_width=0.5, variant="classic", dx_high=d, dx_low=2 * d, reference="exact_riemann",
+                cross_section=L * L)
     return Scene(
         name="sod3d", dim=3, pos=pos, vel=_vec(N), mass=np.full(N, m), u=u, h=h,
         params={"gamma": gamma}, t_end=t_end,
@@ -519,3 +520,8 @@ def describe():
         doc = (f.__doc__ or "").strip().splitlines()
         out.append((name, doc[0] if doc else ""))
     return out
+
+
+from .gresho import gresho_chan  # noqa: E402  (gresho.py uses the helpers above)
+
+SCENES["gresho"] = gresho_chan

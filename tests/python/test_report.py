@@ -1,0 +1,347 @@
+"""Tests of the work-precision report (disph.report), of the references it
+measures against (disph.sedov, disph.exact) and of the Gresho-Chan scene
+(disph.gresho).
+
+One quick report (``python -m disph report --quick``, ~2-4 minutes) is run
+once for the module and shared by the tests that read its outputs.  The
+thresholds come from theory, not from earlier output:
+
+* shocks and contacts are smeared over O(h) ~ 1/n, so L1 errors of Sod and
+  Sedov converge at first order; we ask for a fitted order >= 0.7, the
+  issue's acceptance criterion, leaving room for the pre-asymptotic range;
+* DISPH's point (Saitoh & Makino 2013) is that it has no pressure blip at
+  the contact discontinuity: its contact-window pressure error must be below
+  SSPH's, each with and without grad-h.
+
+Known failures are marked ``xfail(strict=True)`` with the reason, so the
+acceptance criterion stays visible and the mark must go once they are fixed.
+"""
+import math
+import os
+import struct
+
+import numpy as np
+import pytest
+
+import disph
+from disph import exact, gresho, report, sedov
+
+FORMS = [f.label for f in report.formulations()]
+NO_GRADH = [f.label for f in report.formulations() if not f.gradh]
+DISPH_FORMS = [f.label for f in report.formulations() if f.scheme == "disph"]
+
+
+@pytest.fixture(scope="module")
+def quick(tmp_path_factory):
+    out = tmp_path_factory.mktemp("report")
+    rc = report.main(["--quick", "--out", str(out)])
+    assert rc == 0
+    rows = report.read_csv(os.path.join(out, "work_precision.csv"))
+    import json
+
+    with open(os.path.join(out, "runs.json")) as f:
+        runs = json.load(f)
+    return {"out": str(out), "rows": rows, "runs": runs}
+
+
+def _ladder(rows, problem, scheme, error_name):
+    rs = sorted((r for r in rows if r["problem"] == problem and r["scheme"] == scheme
+                 and r["error_name"] == error_name), key=lambda r: r["n"])
+    return np.array([r["n"] for r in rs]), np.array([r["error"] for r in rs])
+
+
+# ------------------------------------------------------------- the CSV ----
+
+def test_csv_has_exactly_the_columns(quick):
+    with open(os.path.join(quick["out"], "work_precision.csv")) as f:
+        header = f.readline().strip()
+    assert header == "problem,scheme,kernel,n,threads,wall_s,lib_s,steps,error_name,error"
+
+
+def test_csv_rows_one_per_run_and_error(quick):
+    rows = quick["rows"]
+    keys = [(r["problem"], r["scheme"], r["n"], r["error_name"]) for r in rows]
+    assert len(keys) == len(set(keys))
+    for name, p in report.PROBLEMS.items():
+        prow = [r for r in rows if r["problem"] == name]
+        assert {r["scheme"] for r in prow} == set(FORMS), name
+        assert {r["error_name"] for r in prow} == set(p.error_names), name
+        # every formulation ran the whole quick ladder
+        for s in FORMS:
+            ns = {r["n"] for r in prow if r["scheme"] == s}
+            assert len(ns) == len(p.ladder_quick), (name, s, ns)
+        assert {r["kernel"] for r in prow} == {p.kernel or "cubic"}
+    assert {r["threads"] for r in rows} == {1}
+
+
+def test_csv_timings_are_consistent(quick):
+    """wall_s is the whole run, lib_s the part inside the library: 0 < lib_s
+    <= wall_s; both, and steps, are repeated across one run's error names."""
+    runs = {}
+    for r in quick["rows"]:
+        assert r["steps"] > 0
+        assert 0 < r["lib_s"] <= r["wall_s"]
+        key = (r["problem"], r["scheme"], r["n"])
+        runs.setdefault(key, set()).add((r["wall_s"], r["lib_s"], r["steps"]))
+    assert all(len(v) == 1 for v in runs.values())
+
+
+def test_every_run_succeeded(quick):
+    failed = [(r["problem"], r["scheme"], r["n"], r["message"]) for r in quick["runs"]["runs"]
+              if not r["ok"]]
+    assert failed == []
+    assert all(np.isfinite(r["error"]) for r in quick["rows"])
+
+
+# ------------------------------------------------ convergence: Sod, Sedov ----
+
+@pytest.mark.parametrize("scheme", FORMS)
+@pytest.mark.parametrize("error_name", ["rho_l1", "p_l1", "v_l1"])
+def test_sod1d_errors_fall_at_first_order(quick, scheme, error_name, request):
+    if error_name == "v_l1" and scheme in NO_GRADH:
+        request.applymarker(pytest.mark.xfail(strict=True, reason=(
+            "without grad-h the star-plateau velocity does not converge (see "
+            "test_sod1d_star_velocity_converges), which caps the order of L1(v) below 0.7")))
+    n, e = _ladder(quick["rows"], "sod1d", scheme, error_name)
+    assert e[-1] < e[0]
+    assert report.fit_order(n, e) >= 0.7
+
+
+@pytest.mark.parametrize("scheme", FORMS)
+def test_sod1d_star_velocity_converges(quick, scheme, request):
+    """The velocity of the star plateaus (both sides of the contact) must
+    approach the exact u* at first order (it is a plateau value: nothing but
+    O(h) smearing at its ends should remain)."""
+    if scheme in NO_GRADH:
+        request.applymarker(pytest.mark.xfail(strict=True, reason=(
+            "without grad-h terms the star plateaus move ~0.7% too fast at every n "
+            "(0.9341 vs u* = 0.92745 at n = 1600): a non-converging error")))
+    rs = sorted((r for r in quick["runs"]["runs"] if r["problem"] == "sod1d"
+                 and r["scheme"] == scheme), key=lambda r: r["n"])
+    n = np.array([r["n"] for r in rs])
+    err = np.abs([r["extra"]["v_star_rel"] for r in rs])
+    assert report.fit_order(n, err) >= 0.7
+
+
+@pytest.mark.parametrize("scheme", FORMS)
+def test_sedov_density_error_falls_at_first_order(quick, scheme, request):
+    """L1 of the mass density against the similarity solution (the same SPH
+    estimator applied to every formulation's particles, so it measures where
+    the mass went)."""
+    if scheme in DISPH_FORMS:
+        request.applymarker(pytest.mark.xfail(strict=True, reason=(
+            "DISPH heats the cold gas ahead of the blast (the q of a cold particle is "
+            "dominated by hot neighbours, SPEC section 5.2): at 12^3-20^3 its density "
+            "error does not fall")))
+    n, e = _ladder(quick["rows"], "sedov", scheme, "rho_mass_l1")
+    assert e[-1] < e[0]
+    assert report.fit_order(n, e) >= 0.7
+
+
+@pytest.mark.parametrize("pair", [("disph", "ssph"), ("disph_gradh", "ssph_gradh")])
+def test_disph_contact_pressure_error_below_ssph(quick, pair):
+    d, s = pair
+    nd, ed = _ladder(quick["rows"], "sod1d", d, "p_l1_contact")
+    ns, es = _ladder(quick["rows"], "sod1d", s, "p_l1_contact")
+    assert nd[-1] == ns[-1]
+    assert ed[-1] < es[-1]
+
+
+# ------------------------------------------------- plots and REPORT.md ----
+
+def test_pngs_exist_and_are_pngs(quick):
+    for name in report.PROBLEMS:
+        for kind in ("work_precision", "convergence"):
+            path = os.path.join(quick["out"], "%s_%s.png" % (name, kind))
+            with open(path, "rb") as f:
+                head = f.read(24)
+            assert head[:8] == b"\x89PNG\r\n\x1a\n"
+            w, h = struct.unpack(">II", head[16:24])
+            assert w >= 600 and h >= 400
+
+
+def test_report_md_is_filled_from_this_run(quick):
+    with open(os.path.join(quick["out"], "REPORT.md")) as f:
+        md = f.read()
+    assert "quick mode" in md and "Quick mode" in md
+    for name, p in report.PROBLEMS.items():
+        assert "## %s" % p.title in md
+        for kind in ("work_precision", "convergence"):
+            assert "(%s_%s.png)" % (name, kind) in md
+    rows = quick["rows"]
+    # the headline numbers: every formulation's error at the largest n and its
+    # fitted order, formatted as REPORT.md formats them
+    for name, p in report.PROBLEMS.items():
+        for en in p.error_names:
+            for s in FORMS:
+                n, e = _ladder(rows, name, s, en)
+                assert report._g(e[-1]) in md
+                assert report._g(report.fit_order(n, e), 2) in md
+    # the cheapest-formulation sentences exist for every error measure
+    assert md.count("Cheapest: **") >= sum(len(p.error_names) for p in report.PROBLEMS.values())
+
+
+def test_cli_rejects_unknown_problem(capsys):
+    assert report.main(["--problems", "nosuchproblem"]) == 2
+
+
+# ---------------------------------------------------- report helpers ----
+
+def test_fit_order_recovers_a_power_law():
+    n = np.array([10, 20, 40, 80.0])
+    assert report.fit_order(n, 3.0 * n ** -1.3) == pytest.approx(1.3, rel=1e-12)
+    assert report.fit_order(n, 2.0 * n ** 0.5) == pytest.approx(-0.5, rel=1e-12)
+    assert math.isnan(report.fit_order([10], [1.0]))
+    # NaN points are skipped
+    assert report.fit_order([10, 20, 40], [1.0, np.nan, 0.25]) == pytest.approx(1.0)
+
+
+def test_time_to_reach_interpolates_in_log_log():
+    walls = [1.0, 4.0, 16.0]
+    errs = [1e-1, 1e-2, 1e-3]
+    t, how = report.time_to_reach(walls, errs, 10 ** -1.5)
+    assert how == "interpolated" and t == pytest.approx(2.0)
+    assert report.time_to_reach(walls, errs, 0.5) == (1.0, "first point")
+    t, how = report.time_to_reach(walls, errs, 1e-4)
+    assert how == "not reached" and math.isnan(t)
+
+
+def test_l1_mean_is_volume_weighted():
+    v = np.array([1.0, 3.0])
+    assert report.l1_mean(v, np.zeros(2), np.array([3.0, 1.0])) == pytest.approx(1.5)
+    assert report.l1_mean(v, np.zeros(2), np.ones(2), np.array([False, True])) == 3.0
+
+
+def test_sod_contact_window_lies_on_the_star_plateaus():
+    sc = disph.scenes.sod_1d(n=100)
+    m = sc.metadata
+    x_c, w = report.sod_contact_window(m, sc.t_end)
+    rs = exact.RiemannSolver(m["rho_l"], m["p_l"], 0, m["rho_r"], m["p_r"], 0, m["gamma"])
+    x = np.linspace(x_c - w, x_c + w, 201)
+    rho, u, p = rs.sample(x, sc.t_end, x0=0.5)
+    assert np.allclose(p, rs.star.p, rtol=1e-12)
+    assert np.allclose(u, rs.star.u, rtol=1e-12)
+    assert set(np.round(rho, 12)) == {round(rs.star.rho_l, 12), round(rs.star.rho_r, 12)}
+
+
+def test_square_shape_error_of_a_disc():
+    """An equal-area disc differs from the square by 2 x 4 circular segments:
+    |disc - square| / |square| = 8 (R^2 acos(a/R) - a sqrt(R^2 - a^2)) / (2a)^2
+    with a = 1/4, R = 1/(2 sqrt(pi)), = 0.181; the colour-field estimate must
+    reproduce it to within its own error on the exact square."""
+    n = 96
+    pos = disph.scenes.lattice((-0.5, -0.5), (0.5, 0.5), (n, n))
+    vol = np.full(len(pos), 1.0 / n ** 2)
+    h = np.full(len(pos), disph.kernels.h_guess(n * n, 2, 20))
+    a, R = 0.25, 0.5 / math.sqrt(math.pi)
+    exact_value = 8 * (R * R * math.acos(a / R) - a * math.sqrt(R * R - a * a)) / (2 * a) ** 2
+    sq = np.all(np.abs(pos[:, :2]) < a, axis=1)
+    disc = np.hypot(pos[:, 0], pos[:, 1]) < R
+    e_sq = report.square_shape_error(pos, h, vol, sq)
+    e_disc = report.square_shape_error(pos, h, vol, disc)
+    assert e_sq < 0.1 * exact_value
+    assert abs(e_disc - exact_value) <= e_sq + 2 * (1.0 / n) / (2 * a)  # + one spacing of perimeter
+
+
+# ------------------------------------------- Sedov similarity solution ----
+# Literature values (Sedov 1959; Kamm & Timmes 2007, table of the energy
+# integral alpha with xi0 = alpha^(-1/5) for the standard omega = 0 case):
+# xi0 = 1.1517 (gamma = 5/3), 1.0328 (gamma = 1.4), spherical.
+
+@pytest.mark.parametrize("gamma,xi0", [(5.0 / 3.0, 1.1517), (1.4, 1.0328)])
+def test_sedov_xi0_matches_the_literature(gamma, xi0):
+    assert sedov.xi0(gamma) == pytest.approx(xi0, abs=2e-4)
+
+
+@pytest.mark.parametrize("E,rho,t,gamma", [(1.0, 1.0, 0.05, 5.0 / 3.0), (2.5, 0.3, 0.7, 1.4)])
+def test_sedov_shock_radius_and_jump_conditions(E, rho, t, gamma):
+    sol = sedov.SedovSolution(t, E=E, rho=rho, gamma=gamma)
+    R = sedov.xi0(gamma) * (E * t * t / rho) ** 0.2
+    assert sol.R == pytest.approx(R, rel=1e-12)
+    # R ~ t^(2/5)
+    assert sedov.shock_radius(2 * t, E, rho, gamma) / sedov.shock_radius(t, E, rho, gamma) == \
+        pytest.approx(2 ** 0.4, rel=1e-12)
+    # strong-shock Rankine-Hugoniot state just behind R, shock speed D = dR/dt = 2R/(5t)
+    D = 2 * R / (5 * t)
+    r_in, v_in, p_in, _ = sol(np.array([R * (1 - 1e-9)]))
+    assert r_in[0] == pytest.approx(rho * (gamma + 1) / (gamma - 1), rel=1e-5)
+    assert v_in[0] == pytest.approx(2 * D / (gamma + 1), rel=1e-5)
+    assert p_in[0] == pytest.approx(2 * rho * D * D / (gamma + 1), rel=1e-5)
+    # undisturbed outside
+    r_out, v_out, _, _ = sol(np.array([R * (1 + 1e-9), 2 * R]))
+    assert np.all(r_out == rho) and np.all(v_out == 0)
+
+
+@pytest.mark.parametrize("E,rho,t,gamma", [(1.0, 1.0, 0.05, 5.0 / 3.0), (2.5, 0.3, 0.7, 1.4)])
+def test_sedov_energy_and_mass_integrals(E, rho, t, gamma):
+    """Energy: Int (rho v^2/2 + P/(g-1)) 4 pi r^2 dr = E.  Mass: the blast
+    has swept up all the gas inside R, Int rho 4 pi r^2 dr = 4/3 pi rho R^3
+    (independent of the energy normalisation, so it checks the profile)."""
+    sol = sedov.SedovSolution(t, E=E, rho=rho, gamma=gamma)
+    # our own quadrature (not SedovSolution.energy): Simpson on a fine grid
+    r = np.linspace(0.0, sol.R * (1 - 1e-12), 400001)
+    d, v, p, _ = sol(r)
+    e = (0.5 * d * v * v + p / (gamma - 1)) * 4 * np.pi * r * r
+    m = d * 4 * np.pi * r * r
+    dr = r[1] - r[0]
+
+    def simpson(f):
+        return dr / 3 * (f[0] + f[-1] + 4 * f[1:-1:2].sum() + 2 * f[2:-1:2].sum())
+
+    assert simpson(e) == pytest.approx(E, rel=2e-4)
+    assert simpson(m) == pytest.approx(4 / 3 * np.pi * rho * sol.R ** 3, rel=2e-4)
+
+
+def test_sod_star_state_matches_toro():
+    """Toro (2009) table 4.2, test 1 (Sod): p* = 0.30313, u* = 0.92745."""
+    rs = exact.RiemannSolver(1.0, 1.0, 0.0, 0.125, 0.1, 0.0, 1.4)
+    assert rs.star.p == pytest.approx(0.30313, abs=1e-5)
+    assert rs.star.u == pytest.approx(0.92745, abs=1e-5)
+
+
+# ---------------------------------------------------- Gresho-Chan scene ----
+
+def test_gresho_profiles_are_in_equilibrium():
+    """P continuous and dP/dr = rho v_phi^2 / r (centrifugal balance)."""
+    for r0 in (0.2, 0.4):
+        assert gresho.gresho_pressure(r0 - 1e-12) == pytest.approx(gresho.gresho_pressure(r0 + 1e-12))
+    r = np.array([0.05, 0.1, 0.15, 0.25, 0.3, 0.35, 0.45])
+    eps = 1e-6
+    dp = (gresho.gresho_pressure(r + eps) - gresho.gresho_pressure(r - eps)) / (2 * eps)
+    assert np.allclose(dp, gresho.gresho_velocity(r) ** 2 / r, rtol=1e-6, atol=1e-8)
+    assert gresho.gresho_pressure(0.0) == 5.0
+    assert gresho.gresho_pressure(0.45) == pytest.approx(3 + 4 * math.log(2))
+
+
+def test_gresho_scene():
+    sc = gresho.gresho_chan(n=32)
+    assert isinstance(sc, disph.Scene)
+    assert sc.dim == 2 and sc.n == 32 * 32 and sc.periodic == (True, True, False)
+    assert sc.mass.sum() == pytest.approx(1.0)
+    r, vphi, vr = gresho.polar(sc.pos, sc.vel)
+    assert np.allclose(vphi, gresho.gresho_velocity(r)) and np.allclose(vr, 0, atol=1e-15)
+    g = sc.gamma
+    assert np.allclose(sc.u, gresho.gresho_pressure(r) / ((g - 1) * 1.0))
+
+
+def test_gresho_initial_acceleration_is_centripetal():
+    """The SPH pressure force of the initial state supplies the centripetal
+    acceleration -v_phi^2 / r: ring averages approach it as n grows (SPH's
+    gradient error is O(h^2) in smooth regions; rings away from the kinks of
+    v_phi at r = 0.2 and 0.4)."""
+    errs = []
+    for n in (32, 64):
+        sc = gresho.gresho_chan(n=n)
+        ctx = sc.make_context(scheme="ssph", threads=1, alpha=0.0)  # no viscosity in the shear
+        acc, _ = ctx.forces()
+        d = sc.pos[:, :2]
+        r = np.hypot(d[:, 0], d[:, 1])
+        a_r = np.sum(acc[:, :2] * d, axis=1) / np.maximum(r, 1e-12)
+        rel = []
+        for lo, hi in ((0.08, 0.15), (0.26, 0.34)):
+            sel = (r > lo) & (r < hi)
+            want = -np.mean(gresho.gresho_velocity(r[sel]) ** 2 / r[sel])
+            rel.append(abs(np.mean(a_r[sel]) / want - 1))
+        errs.append(max(rel))
+    assert errs[1] < errs[0]
+    assert errs[1] < 0.1

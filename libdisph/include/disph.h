@@ -156,7 +156,20 @@ enum disph_param {
   DISPH_PARAM_EXT_ACC_Y = 25,
   DISPH_PARAM_EXT_ACC_Z = 26,
   DISPH_PARAM_C_ENERGY = 27,    /* dt <= C_ENERGY u / |du/dt| (du/dt < 0) def 0.3 */
-  DISPH_PARAM_U_FLOOR = 28      /* u floor in the integrator, 0 = none  default 0 */
+  DISPH_PARAM_U_FLOOR = 28,     /* u floor in the integrator, 0 = none  default 0 */
+  DISPH_PARAM_H_WEIGHT = 29     /* enum disph_h_weight: what h is solved from  default 0 */
+};
+
+/* ---- Smoothing-length constraint (DISPH_PARAM_H_WEIGHT) ----------------- */
+/* SCHEME: the formulation's own weight w (SSPH m, DISPH U = m u; the seeds'  */
+/*   volume constraint, consistent with the grad-h terms).                    */
+/* NUMBER: the number density n_i = sum_j W(r_ij, h_i), C_D (2h)^D n_i = N_ngb */
+/*   (sphcode / Hopkins 2013 style); keeps the neighbour count bounded where  */
+/*   U jumps by orders of magnitude.  Only with DISPH_PARAM_GRADH = 0 (the     */
+/*   matching grad-h terms are not implemented: DISPH_ERR_UNSUPPORTED).        */
+enum disph_h_weight {
+  DISPH_H_WEIGHT_SCHEME = 0,
+  DISPH_H_WEIGHT_NUMBER = 1
 };
 
 /* ---- Per-particle fields (append-only numbering) ------------------------ */

@@ -257,7 +257,19 @@ int disph_density_run(disph_ctx *ctx) {
   for (int d = 0; d < dim; d++)
     if (ctx->periodic[d] && 0.5 * ctx->box_len[d] < hlim) hlim = 0.5 * ctx->box_len[d];
 
+  const int hnum = disph_ctx_ipar(ctx, DISPH_PARAM_H_WEIGHT) == DISPH_H_WEIGHT_NUMBER;
+  if (hnum && gradh)
+    return disph_ctx_seterr(ctx, DISPH_ERR_UNSUPPORTED,
+                            "h_weight = number needs gradh = 0: the grad-h terms for a "
+                            "number-density h (Hopkins 2013 f_ij) are not implemented");
+  /* wts: weights of the h constraint; sw: of the smoothed sum S (the same
+   * unless h comes from the number density). */
   double *wts = malloc(n * sizeof *wts);
+  double *sw = hnum ? malloc(n * sizeof *sw) : wts;
+  if (!sw) {
+    free(wts);
+    return disph_ctx_seterr(ctx, DISPH_ERR_NOMEM, "out of memory in the density pass");
+  }
   dens_out o;
   o.h = malloc(n * sizeof(double));
   o.S = malloc(n * sizeof(double));
@@ -266,11 +278,14 @@ int disph_density_run(disph_ctx *ctx) {
   o.divv = malloc(n * sizeof(double));
   o.curlv = malloc(n * sizeof(double));
   if (!wts || !o.h || !o.S || !o.f || !o.nngb || !o.divv || !o.curlv) {
+    if (sw != wts) free(sw);
     free(wts), free(o.h), free(o.S), free(o.f), free(o.nngb), free(o.divv),
         free(o.curlv);
     return disph_ctx_seterr(ctx, DISPH_ERR_NOMEM, "out of memory in the density pass");
   }
-  sch->weights(ctx, wts);
+  sch->weights(ctx, sw);
+  if (hnum)
+    for (size_t k = 0; k < n; k++) wts[k] = 1.0;
 
   long bad = -1; /* caller index of the failing particle with the smallest index */
   int bad_code = DISPH_OK;
@@ -413,6 +428,17 @@ int disph_density_run(disph_ctx *ctx) {
         const double i2h = 0.5 / h;
         double norm = kd.sigma;
         for (int d = 0; d < dim; d++) norm *= i2h;
+        if (hnum) { /* S with the formulation's weights at the solved h */
+          double xs = 0;
+          for (int m = 0; m < s.nlp; m++) {
+            const double wj = m < s.nl ? sw[cur->j[s.ix[m]]] : 0.0;
+            double ws, dws;
+            disph_kernel_shape(ktype, dim, s.r[m] * i2h, &ws, &dws);
+            xs += wj * ws;
+            s.w[m] = wj; /* for div v and curl v below */
+          }
+          X = xs;
+        }
         o.h[k] = h;
         o.S[k] = norm * X;
         o.f[k] = gradh ? (double)dim * X / Y : 1.0;
@@ -440,6 +466,7 @@ int disph_density_run(disph_ctx *ctx) {
     free(s.rng), free(s.own), free(s.r), free(s.w), free(s.dw), free(s.ix);
     disph_cand_free(&s.lb), disph_cand_free(&s.ob);
   }
+  if (sw != wts) free(sw);
   free(wts);
   if (bad_code != DISPH_OK) {
     free(o.h), free(o.S), free(o.f), free(o.nngb), free(o.divv), free(o.curlv);

@@ -28,7 +28,7 @@ static inline int disph_omp_nthreads(void) { return 1; }
 #define DISPH_PAR_MIN 16384
 #define DISPH_PAR_THREADS(ctx, n) ((n) >= DISPH_PAR_MIN ? DISPH_NTHREADS(ctx) : 1)
 
-#define DISPH_NPARAM 29      /* parameter ids are 1 .. DISPH_NPARAM - 1 */
+#define DISPH_NPARAM 30      /* parameter ids are 1 .. DISPH_NPARAM - 1 */
 #define DISPH_NFIELD 19      /* field ids are 0 .. DISPH_NFIELD - 1     */
 #define DISPH_ERRLEN 256
 

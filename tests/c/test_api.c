@@ -1,5 +1,5 @@
 /* test_api.c -- the public interface contract of disph.h:
- *   versions, status strings, names, parameter table (every id 1..28: name,
+ *   versions, status strings, names, parameter table (every id 1..29: name,
  *   bounds, default, get/set at the bounds, rejection outside them and of
  *   non-whole integer values, old value kept), unknown ids, invalid particle
  *   input (NULL ctx / arrays, n = 0, NaN / inf, non-positive m / u / h, outside
@@ -133,16 +133,16 @@ static void test_static(void) {
 
 static void test_params(void) {
   /* documented defaults (disph.h) */
-  static const double doc_def[29] = {
+  static const double doc_def[30] = {
       0,   3, DISPH_SCHEME_DISPH, 1, DISPH_KERNEL_CUBIC, 0,   5.0 / 3.0, 1, 3, 0,
       1e-6, 100, 0.3, 0.25, 0,   0,   0, 0, 1, 1,
-      1,   0, 0, 0, 0, 0, 0, 0.3, 0};
+      1,   0, 0, 0, 0, 0, 0, 0.3, 0, DISPH_H_WEIGHT_SCHEME};
   disph_ctx *ctx = disph_ctx_create();
   CHECK(ctx != NULL, "ctx_create");
   if (!ctx) return;
   CHECK(strcmp(disph_ctx_last_error(ctx), "") == 0, "fresh ctx has an error message");
-  const char *names[29] = {0};
-  for (int id = 1; id <= 28; id++) {
+  const char *names[30] = {0};
+  for (int id = 1; id <= 29; id++) {
     const char *nm = disph_param_name(id);
     names[id] = nm;
     CHECK(nm && strlen(nm) > 0, "param %d unnamed", id);
@@ -224,7 +224,7 @@ static void test_params(void) {
         "ext_acc inf accepted");
 
   /* unknown ids */
-  const int unk[4] = {0, 29, 999, -1};
+  const int unk[4] = {0, 30, 999, -1};
   for (int k = 0; k < 4; k++) {
     const int id = unk[k];
     double v = 42, lo = 42, hi = 42;

@@ -12,7 +12,8 @@ import disph
 from disph import scenes, snapshot
 
 SMALL = {"sod1d": dict(n=64), "sod3d": dict(n=16, cross=12), "square": dict(n=16), "kh": dict(n=16),
-         "kh8": dict(n=16), "rt": dict(n=16), "sedov": dict(n=12), "blob": dict(n=1)}
+         "kh8": dict(n=16), "rt": dict(n=16), "sedov": dict(n=12), "blob": dict(n=1),
+         "gresho": dict(n=16)}
 
 
 @pytest.mark.parametrize("name", list(scenes.SCENES))

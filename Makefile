@@ -41,13 +41,19 @@ TEST_HELP := $(filter-out $(TEST_SRC),$(wildcard tests/c/*.c))
 EX_SRC    := $(wildcard examples/c/*.c)
 EX_BIN    := $(patsubst examples/c/%.c,$(BUILD)/examples/%,$(EX_SRC))
 
-.PHONY: all lib check check-c check-exports check-python asan bench demo examples install uninstall clean report
+.PHONY: FORCE all lib check check-c check-exports check-python asan bench demo examples install uninstall clean report
 
 all: lib
 lib: $(SOLIB) $(BUILD)/libdisph.so $(STLIB)
 
 $(BUILD)/obj/%.o: libdisph/src/%.c libdisph/include/disph.h $(wildcard libdisph/src/*.h) | $(BUILD)/obj
 	$(CC) $(CFLAGS_ALL) -c $< -o $@
+
+# disph_build_info() carries the git hash: rebuild context.o when HEAD moves.
+$(BUILD)/githash: FORCE | $(BUILD)/obj
+	@echo '$(GITHASH)' | cmp -s - $@ || echo '$(GITHASH)' > $@
+$(BUILD)/obj/context.o: $(BUILD)/githash
+FORCE:
 
 $(SOLIB): $(OBJ)
 	$(CC) -shared $(OMPFLAG) $(EXTRA_CFLAGS) -Wl,-soname,$(SONAME) -o $@ $(OBJ) $(LDLIBS)

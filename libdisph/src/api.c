@@ -114,11 +114,12 @@ DISPH_API int disph_step(disph_ctx *ctx, double dt_max, double *dt_taken) {
     rc = disph_ctx_seterr(ctx, DISPH_ERR_NONPHYSICAL, "time step %g is not positive", dt);
     goto out;
   }
-  /* Keep the state in the caller's order so a failure can restore it. */
-  double *bk = malloc(8 * n * sizeof *bk);
-  double *vhalf = malloc(3 * n * sizeof *vhalf), *uhalf = malloc(n * sizeof *uhalf);
-  if (!bk || !vhalf || !uhalf) {
-    free(bk), free(vhalf), free(uhalf);
+  /* Keep the state in the caller's order so a failure can restore it; the
+   * half-kicked v and u (vh) are kept in the caller's order too, so that they
+   * follow the particles through the re-sort. */
+  double *bk = malloc(8 * n * sizeof *bk), *vh = malloc(4 * n * sizeof *vh);
+  if (!bk || !vh) {
+    free(bk), free(vh);
     rc = disph_ctx_seterr(ctx, DISPH_ERR_NOMEM, "out of memory in disph_step");
     goto out;
   }
@@ -131,37 +132,21 @@ DISPH_API int disph_step(disph_ctx *ctx, double dt_max, double *dt_taken) {
   long clips = ctx->u_clips;
   const double hdt = 0.5 * dt;
   for (size_t k = 0; k < n; k++) {
-    double *x = ctx->pos + 3 * k, *v = ctx->vel + 3 * k;
+    if (ctx->flags[k] & DISPH_FLAG_FIXED) continue; /* no kick, no drift */
+    double *x = ctx->pos + 3 * k, *v = ctx->vel + 3 * k, *hk = vh + 4 * (size_t)ctx->order[k];
     const double *a = ctx->acc + 3 * k;
-    if (ctx->flags[k] & DISPH_FLAG_FIXED) {
-      for (int d = 0; d < 3; d++) vhalf[3 * k + d] = v[d];
-      uhalf[k] = ctx->u[k];
-      continue;
-    }
     for (int d = 0; d < dim; d++) {
-      vhalf[3 * k + d] = v[d] + a[d] * hdt;
-      x[d] += vhalf[3 * k + d] * dt;
+      hk[d] = v[d] + a[d] * hdt;
+      x[d] += hk[d] * dt;
       if (ctx->periodic[d]) x[d] = wrap(x[d], ctx->box_lo[d], ctx->box_len[d]);
       v[d] += a[d] * dt; /* predicted velocity for the force evaluation */
     }
-    uhalf[k] = kick_u(ctx->u[k], ctx->dudt[k], hdt, ufl, &clips);
+    hk[3] = kick_u(ctx->u[k], ctx->dudt[k], hdt, ufl, &clips);
     ctx->u[k] = kick_u(ctx->u[k], ctx->dudt[k], dt, ufl, &clips); /* predicted */
   }
-  /* vhalf/uhalf follow the particles through the re-sort: store them in the
-   * caller's order. */
-  double *vh = malloc(4 * n * sizeof *vh);
-  if (!vh) {
-    rc = disph_ctx_seterr(ctx, DISPH_ERR_NOMEM, "out of memory in disph_step");
-  } else {
-    for (size_t k = 0; k < n; k++) {
-      const size_t i = (size_t)ctx->order[k];
-      for (int d = 0; d < 3; d++) vh[4 * i + d] = vhalf[3 * k + d];
-      vh[4 * i + 3] = uhalf[k];
-    }
-    rc = disph_cells_build(ctx);
-    if (!rc) rc = disph_density_run(ctx);
-    if (!rc) rc = disph_forces_run(ctx);
-  }
+  rc = disph_cells_build(ctx);
+  if (!rc) rc = disph_density_run(ctx);
+  if (!rc) rc = disph_forces_run(ctx);
   if (!rc) {
     for (size_t k = 0; k < n; k++) {
       const size_t i = (size_t)ctx->order[k];
@@ -197,7 +182,7 @@ DISPH_API int disph_step(disph_ctx *ctx, double dt_max, double *dt_taken) {
     if (dt_taken) *dt_taken = dt;
     ctx->have_density = ctx->have_forces = 1;
   }
-  free(bk), free(vhalf), free(uhalf), free(vh);
+  free(bk), free(vh);
 out:
   ctx->lib_seconds += disph_wall_seconds() - t0;
   if (!rc) disph_ctx_clear_error(ctx);

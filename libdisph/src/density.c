@@ -93,13 +93,7 @@ static int build_list(scratch *s, const disph_cand *b, const double *xi, double 
       word |= (uint64_t)(d2[m] < R2) << (m - base);
     }
 #endif
-    while (word) {
-      const int m = base + DISPH_CTZ64(word);
-      word &= word - 1;
-      rl[nl] = d2[m];
-      il[nl] = m;
-      nl++;
-    }
+    nl = disph_mask_append(word, base, d2, rl, il, nl);
   }
   int nlp = nl;
   for (; nlp % DISPH_LANES; nlp++) rl[nlp] = 4.0 * R2, il[nlp] = 0; /* r = 2R, w = 0 */

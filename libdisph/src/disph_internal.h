@@ -151,6 +151,21 @@ static inline int DISPH_CTZ64(uint64_t x) {
 }
 #endif
 
+/* Append the candidates whose bits are set in `word` (bit b is candidate
+ * base + b) in ascending order: squared distance to rl, index to il.
+ * Returns the new list length. */
+static inline int disph_mask_append(uint64_t word, int base, const double *restrict d2,
+                                    double *restrict rl, int *restrict il, int nl) {
+  while (word) {
+    const int m = base + DISPH_CTZ64(word);
+    word &= word - 1;
+    rl[nl] = d2[m];
+    il[nl] = m;
+    nl++;
+  }
+  return nl;
+}
+
 /* Squared distance from point x to the (shifted) box of range r; unused
  * axes are 0 for particles and boxes alike. */
 static inline double disph_range_dist2(const disph_range *r, const double *x) {

@@ -95,13 +95,7 @@ static int force_list(const disph_cand *b, double x0, double y0, double z0, doub
       word |= (uint64_t)(((q < Hi2) | (q < H2[m])) & (q > 0.0)) << (m - base);
     }
 #endif
-    while (word) {
-      const int m = base + DISPH_CTZ64(word);
-      word &= word - 1;
-      rl[nl] = d2[m];
-      il[nl] = m;
-      nl++;
-    }
+    nl = disph_mask_append(word, base, d2, rl, il, nl);
   }
   *nlp = nl;
   for (; nl % DISPH_LANES; nl++) rl[nl] = 4.0 * Hi2, il[nl] = self;

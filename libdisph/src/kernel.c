@@ -23,7 +23,7 @@ int disph_kernel_init(disph_kernel_def *k, int type, int dim) {
 
 double disph_kernel_default_ngb(int type, int dim) {
   static const double ngb[4][3] = {
-      {5.0, 20.0, 48.0}, {6.0, 28.0, 100.0}, {8.0, 40.0, 200.0}, {10.0, 56.0, 300.0}};
+      {4.0, 20.0, 48.0}, {9.0, 28.0, 100.0}, {8.0, 40.0, 200.0}, {10.0, 56.0, 300.0}};
   if (type < 0 || type > 3 || dim < 1 || dim > 3) return 0.0;
   return ngb[type][dim - 1];
 }

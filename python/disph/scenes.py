@@ -29,8 +29,8 @@ from . import kernels
 # mirrors disph_kernel_default_ngb() of libdisph (kernel.c), used only for
 # the starting guess of h (the library solves h itself)
 DEFAULT_NGB = {
-    "cubic": (5.0, 20.0, 48.0),
-    "wendland_c2": (6.0, 28.0, 100.0),
+    "cubic": (4.0, 20.0, 48.0),
+    "wendland_c2": (9.0, 28.0, 100.0),
     "wendland_c4": (8.0, 40.0, 200.0),
     "wendland_c6": (10.0, 56.0, 300.0),
 }

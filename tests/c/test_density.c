@@ -7,7 +7,9 @@
  *    - h solves the h equation, and is the same for every particle;
  *    - accelerations vanish: |a| < 1e-12 P / (rho h); du/dt = 0 (v_ij = 0);
  *    - grad-h factor: exactly 1 with GRADH = 0; with GRADH = 1 the lattice
- *      value 1/(1 + h/(D S) dS/dh) (which is not 1).
+ *      value 1/(1 + h/(D S) dS/dh) (which is not 1, except for the 1D
+ *      cubic at its default N_ngb = 4, where it is exactly 1; the 1D cubic
+ *      also runs at N_ngb = 5).
  * 2. DISPH equals SSPH when u is uniform (random particles, equal masses,
  *    random velocities, AV and Balsara on/off, grad-h on/off, 2D and 3D): h,
  *    rho, P, f, acc, du/dt, vsig agree to 1e-12 (acc, du/dt relative to the
@@ -48,7 +50,7 @@ static void lattice_sums(int kernel, int dim, double a, double m, double h, doub
   *count = c;
 }
 
-static void test_lattice(int dim, int kernel, int scheme, int gradh) {
+static void test_lattice(int dim, int kernel, int scheme, int gradh, double ngb_set) {
   bf_params p;
   bf_params_default(&p);
   p.dim = dim;
@@ -56,6 +58,7 @@ static void test_lattice(int dim, int kernel, int scheme, int gradh) {
   p.scheme = scheme;
   p.gradh = gradh;
   p.gamma = 1.4;
+  p.ngb = ngb_set;
   for (int d = 0; d < 3; d++) {
     p.box_min[d] = -0.5;
     p.box_max[d] = 0.5;
@@ -78,8 +81,8 @@ static void test_lattice(int dim, int kernel, int scheme, int gradh) {
     for (int d = 0; d < 3; d++) s.vel[3 * i + d] = v0[d];
   }
   char label[96];
-  snprintf(label, sizeof label, "lattice %dD %-11s %-5s gradh=%d", dim, kname(kernel),
-           disph_scheme_name(scheme), gradh);
+  snprintf(label, sizeof label, "lattice %dD %-11s %-5s gradh=%d ngb=%g", dim, kname(kernel),
+           disph_scheme_name(scheme), gradh, ngb_set);
   disph_ctx *ctx = disph_ctx_create();
   const int rc = tu_run(ctx, &p, &s, 1);
   CHECK(rc == 0, "%s: run failed %d", label, rc);
@@ -96,7 +99,7 @@ static void test_lattice(int dim, int kernel, int scheme, int gradh) {
     dudt = tu_field(ctx, DISPH_FIELD_DUDT, n);
   }
   if (h && rho && q && P && f && nn && acc && dudt) {
-    const double ngb = disph_kernel_default_ngb(kernel, dim);
+    const double ngb = ngb_set > 0 ? ngb_set : disph_kernel_default_ngb(kernel, dim);
     double h_tol = 0;
     disph_ctx_get_param(ctx, DISPH_PARAM_H_TOL, &h_tol);
     const double CD = dim == 1 ? 2.0 : dim == 2 ? 3.14159265358979323846 : 4.18879020478639098;
@@ -133,7 +136,13 @@ static void test_lattice(int dim, int kernel, int scheme, int gradh) {
     CHECK(dumax == 0.0, "%s: du/dt = %.2e with v_ij = 0", label, dumax);
     if (gradh) {
       CHECK(e_f <= 1e-12, "%s: f vs lattice value %.2e", label, e_f);
-      CHECK(fabs(f_lat - 1.0) > 1e-6, "%s: lattice f = %.9f: expected != 1", label, f_lat);
+      /* the cubic B-spline is a partition of unity on a 1D lattice when
+       * 2h / a is an integer (the default N_ngb = 4: 2h = 2a), and there
+       * f = 1; everywhere else f != 1 and the test is not trivial */
+      if (dim == 1 && kernel == DISPH_KERNEL_CUBIC && ngb == 4.0)
+        CHECK(fabs(f_lat - 1.0) < 1e-12, "%s: lattice f = %.15f: expected 1", label, f_lat);
+      else
+        CHECK(fabs(f_lat - 1.0) > 1e-6, "%s: lattice f = %.9f: expected != 1", label, f_lat);
     } else {
       CHECK(bad_f1 == 0, "%s: %zu particles with f != 1 without grad-h", label, bad_f1);
     }
@@ -239,7 +248,10 @@ int main(void) {
   for (int dim = 1; dim <= 3; dim++)
     for (int kernel = 0; kernel < 4; kernel++)
       for (int scheme = 0; scheme < 2; scheme++)
-        for (int gradh = 0; gradh < 2; gradh++) test_lattice(dim, kernel, scheme, gradh);
+        for (int gradh = 0; gradh < 2; gradh++) {
+          test_lattice(dim, kernel, scheme, gradh, 0.0);
+          if (dim == 1 && kernel == DISPH_KERNEL_CUBIC) test_lattice(dim, kernel, scheme, gradh, 5.0);
+        }
 
   /* the tightest h tolerance the library allows (>= 1e-14) so that the two
    * h solves meet at the root */

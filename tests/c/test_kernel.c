@@ -5,7 +5,13 @@
  *   - W >= 0, dW/dr <= 0 on [0, 2h), W = dW/dr = dW/dh = 0 for r >= 2h;
  *   - dW/dr and dW/dh against central finite differences (relative 1e-6);
  *   - W and dW/dr continuous at the cubic's s = 1/2;
- *   - disph_kernel_init rejects unknown kernels / dimensions, default N_ngb > 0.
+ *   - disph_kernel_init rejects unknown kernels / dimensions, default N_ngb > 0;
+ *   - 1D lattice with the default N_ngb: the summed density and
+ *     Omega = 1 + (h / (D rho)) d rho / d h are within 1e-3 of the continuum
+ *     values 1 and 1.  Without grad-h terms SPH's energy equation is off by
+ *     Omega - 1, so Omega - 1 becomes a resolution-independent entropy error
+ *     (Sod's star plateaus converge to a velocity ~ (Omega - 1) too high).  The
+ *     cubic's 1D default was once 5 (Omega - 1 = 2.1e-2, a 0.7 % plateau error).
  */
 #include <math.h>
 #include <stdio.h>
@@ -64,6 +70,26 @@ static double norm_integral(const disph_kernel_def *k, double h, int nsub) {
     }
   }
   return sum;
+}
+
+/* Lattice sum S(h) = sum_j W(j dx, h) dx (dx = 1) and h d S / d h, with h
+ * solved from 2 (2h) S = N_ngb by fixed-point iteration. */
+static void lattice_1d(const disph_kernel_def *k, double ngb, double *bias, double *om1) {
+  double h = ngb / 4.0;
+  double S = 1, dS = 0;
+  for (int it = 0; it < 400; it++) {
+    S = 0;
+    dS = 0;
+    for (int j = -200; j <= 200; j++) {
+      double W, dW, dWh;
+      disph_kernel_eval(k, fabs((double)j), h, &W, &dW, &dWh);
+      S += W;
+      dS += dWh;
+    }
+    h = ngb / (4.0 * S);
+  }
+  *bias = S - 1.0;
+  *om1 = h * dS / S;
 }
 
 int main(void) {
@@ -172,6 +198,17 @@ int main(void) {
       printf("kernel %-12s D=%d: |norm-1| = %.2e, FD rel err dW/dr %.1e dW/dh %.1e, N_ngb %g\n",
              names[type], dim, worst_norm, worst_r, worst_h, ngb);
     }
+  }
+  for (int type = 0; type < 4; type++) {
+    disph_kernel_def k;
+    disph_kernel_init(&k, type, 1);
+    double bias, om1;
+    lattice_1d(&k, disph_kernel_default_ngb(type, 1), &bias, &om1);
+    CHECK(fabs(bias) < 1e-3 && fabs(om1) < 1e-3,
+          "%s 1D lattice at default N_ngb %g: density bias %.2e, Omega - 1 %.2e (want < 1e-3)",
+          names[type], disph_kernel_default_ngb(type, 1), bias, om1);
+    printf("kernel %-12s 1D lattice, N_ngb %g: density bias %.1e, Omega - 1 %.1e\n", names[type],
+           disph_kernel_default_ngb(type, 1), bias, om1);
   }
   disph_kernel_def k;
   CHECK(disph_kernel_init(&k, 4, 3) == -1, "unknown kernel 4 accepted");

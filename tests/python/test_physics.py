@@ -31,15 +31,17 @@ def _energy(ctx):
 
 # --------------------------------------------------------------- Sod ----
 # Classic Sod (rho 1/0.125, P 1/0.1, gamma 1.4) in the periodic two-interface
-# tube of scenes.sod_1d, t = 0.2, cubic spline, N_ngb = 5, alpha = 1.
+# tube of scenes.sod_1d, t = 0.2, cubic spline, the 1D default N_ngb = 4
+# (h = the local spacing, where the cubic B-spline sums exactly to 1 on a
+# lattice), alpha = 1.
 # n = particles per unit length in the dense gas (n = 400: 450 particles).
 # Threshold: the error is dominated by the smeared shock and contact, each
-# ~4-5 h wide in the post-shock gas (h ~ 1.25 / (n rho_2), rho_2 ~ 0.27);
+# ~4-5 h wide in the post-shock gas (h ~ 1 / (n rho_2), rho_2 ~ 0.27);
 # with jumps of 0.14 (shock) and 0.16 (contact) at two interfaces that is
-# L1 ~ 2 x 0.3 x 4.5 x 1.25/(400 x 0.27) ~ 0.03 per tube.  We measured
-# 0.0138 (SSPH) and 0.0140 (DISPH) at n = 400 and require < 0.02; at n = 800
+# L1 ~ 2 x 0.3 x 4.5 x 1/(400 x 0.27) ~ 0.025 per tube.  We measured
+# 0.0113 (SSPH) and 0.0117 (DISPH) at n = 400 and require < 0.02; at n = 800
 # the error must drop by at least 25 % (first order in h would halve it;
-# measured 0.0080, a factor 0.58).
+# measured 0.0057 and 0.0059, factors 0.50).
 
 SOD_N = (400, 800)
 

@@ -27,7 +27,6 @@ import disph
 from disph import exact, gresho, report, sedov
 
 FORMS = [f.label for f in report.formulations()]
-NO_GRADH = [f.label for f in report.formulations() if not f.gradh]
 DISPH_FORMS = [f.label for f in report.formulations() if f.scheme == "disph"]
 
 
@@ -97,25 +96,17 @@ def test_every_run_succeeded(quick):
 
 @pytest.mark.parametrize("scheme", FORMS)
 @pytest.mark.parametrize("error_name", ["rho_l1", "p_l1", "v_l1"])
-def test_sod1d_errors_fall_at_first_order(quick, scheme, error_name, request):
-    if error_name == "v_l1" and scheme in NO_GRADH:
-        request.applymarker(pytest.mark.xfail(strict=True, reason=(
-            "without grad-h the star-plateau velocity does not converge (see "
-            "test_sod1d_star_velocity_converges), which caps the order of L1(v) below 0.7")))
+def test_sod1d_errors_fall_at_first_order(quick, scheme, error_name):
     n, e = _ladder(quick["rows"], "sod1d", scheme, error_name)
     assert e[-1] < e[0]
     assert report.fit_order(n, e) >= 0.7
 
 
 @pytest.mark.parametrize("scheme", FORMS)
-def test_sod1d_star_velocity_converges(quick, scheme, request):
+def test_sod1d_star_velocity_converges(quick, scheme):
     """The velocity of the star plateaus (both sides of the contact) must
     approach the exact u* at first order (it is a plateau value: nothing but
     O(h) smearing at its ends should remain)."""
-    if scheme in NO_GRADH:
-        request.applymarker(pytest.mark.xfail(strict=True, reason=(
-            "without grad-h terms the star plateaus move ~0.7% too fast at every n "
-            "(0.9341 vs u* = 0.92745 at n = 1600): a non-converging error")))
     rs = sorted((r for r in quick["runs"]["runs"] if r["problem"] == "sod1d"
                  and r["scheme"] == scheme), key=lambda r: r["n"])
     n = np.array([r["n"] for r in rs])

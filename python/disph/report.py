@@ -359,8 +359,8 @@ def _sod3d_text(quick, sc, ngb=None):
     L = sc.box[1][1] - sc.box[0][1]
     return (
         "The same tube in 3D (`disph.scenes.sod_3d`, cross = %d): box x in [-1, 1), y, z in "
-        "[0, %d/n), periodic on all axes, cubic lattices of spacing 1/n (high state) and 2/n "
-        "(low state), %s.  Errors as in 1D (per particle volume, so per unit length of "
+        "[0, %d/n), periodic on all axes, periodic glasses (`disph.scenes.glass`) of mean "
+        "spacing 1/n (high state) and 2/n (low state) tiled along the tube, %s.  Errors as in 1D (per particle volume, so per unit length of "
         "tube); contact window |x| in [%.4f, %.4f].  t = %g.  (Example: n = %d gives %d "
         "particles, cross-section %.3g.)"
         % (SOD3D_CROSS, SOD3D_CROSS, "the kernel's default neighbour number" if ngb is None
@@ -368,7 +368,7 @@ def _sod3d_text(quick, sc, ngb=None):
            x_c - w, x_c + w, sc.t_end, int(round(1.0 / sc.metadata["dx_high"])), sc.n, L))
 
 
-SOD3D_CROSS = 12
+SOD3D_CROSS = 16
 SOD3D_NGB_HIGH = 100
 
 
@@ -388,9 +388,25 @@ def _probe_runs(build, forms, t_end, threads, what):
 
 
 def _sod3d_probe(forms, quick, threads):
+    """The same tube started from cubic lattices: the star plateaus' velocity
+    error (a lattice compressed along x only is anisotropic, and its SPH sums
+    are biased: see disph.scenes.sod_3d)."""
     n = PROBLEMS["sod3d"].ladder(quick)[0]
-    return _probe_runs(lambda: _scenes.sod_3d(n=n), forms, 0.2, threads,
-                       "Probe (this run): the scene's default cross-section 8/n at n = %d" % n)
+    parts = []
+    for f in forms:
+        if f.gradh:
+            continue
+        sc = _scenes.sod_3d(n=n, cross=SOD3D_CROSS, ics="lattice")
+        res = run_scene(sc, f, sc.t_end, threads=threads)
+        if not res.ok:
+            parts.append("%s failed (%s)" % (f.label, res.message[:120]))
+            continue
+        _, extra = sod_errors(sc, res.state, sc.t_end)
+        parts.append("%s %.3g" % (f.label, extra["v_star_rel"]))
+    return ("Probe (this run): the same tube started from cubic lattices (`ics='lattice'`) at "
+            "n = %d gives v_star / u* - 1 = %s, against the glass start's values in the table: "
+            "a lattice compressed along x only is anisotropic and biases the SPH sums."
+            % (n, ", ".join(parts)))
 
 SOD_MEASURE_TEXT = (
     "L1 = volume-weighted mean |f - f_exact| (V = m / rho with the formulation's own "

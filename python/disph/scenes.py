@@ -19,6 +19,7 @@ Scenes: sod1d, sod3d, square, kh, kh8, rt, sedov, blob (see :data:`SCENES`).
 """
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass, field
 from typing import Optional
 
@@ -190,20 +191,74 @@ def sod_1d(n=400, variant="classic", gamma=1.4, t_end=0.2):
             variant, rho_l, rho_r, p_l, p_r))
 
 
-def sod_3d(n=64, cross=12, gamma=1.4, t_end=0.2):
+@functools.lru_cache(maxsize=8)
+def glass(m, dim=3, seed=0, steps=300):
+    """A periodic glass of m^dim particles in the unit box (read-only array,
+    cached per process): random positions relaxed by SSPH pressure forces
+    (cubic spline, default N_ngb, gamma 5/3, u = 1 held fixed) with the
+    velocities zeroed after every step.  The library is deterministic, so the
+    glass depends only on (m, dim, seed, steps).  After 300 steps the SPH
+    density of a 16^3 glass varies by 0.6 % (std / mean).  Tiles seamlessly:
+    periodic in every axis."""
+    from .core import Context
+
+    N = int(m) ** dim
+    rng = np.random.default_rng(seed)
+    pos = _vec(N)
+    pos[:, :dim] = rng.random((N, dim))
+    ctx = Context(scheme="ssph", kernel="cubic", dim=dim, box=((0.0,) * 3, (1.0,) * 3),
+                  periodic=(True,) * dim + (False,) * (3 - dim), gamma=5.0 / 3.0, av_alpha=1.0)
+    try:
+        h = np.full(N, kernels.h_guess(N, dim, DEFAULT_NGB["cubic"][dim - 1]))
+        zero, one = _vec(N), np.ones(N)
+        ctx.set_particles(pos, zero, np.full(N, 1.0 / N), one, h)
+        for _ in range(int(steps)):
+            ctx.step(1.0)
+            ctx.set_field("vel", zero)
+            ctx.set_field("u", one)
+        out = np.array(ctx.get("pos"))
+    finally:
+        ctx.close()
+    out.setflags(write=False)
+    return out
+
+
+def _glass_slab(tile, L, x0, x1):
+    """Tiles of the unit glass `tile` scaled to side L along x, cropped to [x0, x1)."""
+    k0 = int(np.floor(x0 / L)) - 1
+    k1 = int(np.ceil(x1 / L)) + 1
+    g = np.concatenate([tile * L + np.array([k * L, 0.0, 0.0]) for k in range(k0, k1)])
+    return g[(g[:, 0] >= x0) & (g[:, 0] < x1)]
+
+
+def sod_3d(n=64, cross=16, gamma=1.4, t_end=0.2, ics="glass"):
     """3D Sod tube (classic rho 1/0.125, P 1/0.1): box x in [-1, 1), y, z in
     [0, cross/n), periodic on all axes, high state in |x| < 0.5 (the cross
     section must exceed two kernel supports of the low-density gas: cross >= 10
-    for the cubic spline with 48 neighbours).  Equal masses
-    on cubic lattices: spacing 1/n in the high region, 2/n in the low one
-    (density ratio 8 = 2^3).  n and cross must be even."""
+    for the cubic spline with 48 neighbours).  Equal masses, mean spacing 1/n
+    in the high region and 2/n in the low one (density ratio 8 = 2^3).
+
+    ics='glass' (default): periodic glasses of cross^3 and (cross/2)^3
+    particles (`glass`) tiled along the tube and cut at the interfaces.
+    ics='lattice': cubic lattices.  Lattices are not a good start for a 3D
+    shock tube: compressed along x only, a lattice becomes anisotropic, with
+    2h/spacing ~ 1.8 across the tube in the shocked gas, and the SPH sums
+    there are biased: the star plateaus come out 14 % too slow with 48
+    neighbours (24 % with 32, 2.5 % with 100) at every resolution, while the
+    glass start gives 0.2-0.3 % (measured at n = 32-96).  cross must be even."""
     n = int(n) // 2 * 2
     cross = max(2, int(cross) // 2 * 2)
     rho_l, p_l, rho_r, p_r = SOD_VARIANTS["classic"]
     d = 1.0 / n
     L = cross * d
-    hi = lattice((-0.5, 0.0, 0.0), (0.5, L, L), (n, cross, cross))
-    lo = lattice((0.5, 0.0, 0.0), (1.5, L, L), (n // 2, cross // 2, cross // 2))
+    if ics == "glass":
+        hi = _glass_slab(glass(cross, 3), L, -0.5, 0.5)
+        lo = _glass_slab(glass(cross // 2, 3, seed=1), L, 0.5, 1.5)
+    elif ics == "lattice":
+        hi = lattice((-0.5, 0.0, 0.0), (0.5, L, L), (n, cross, cross))
+        lo = lattice((0.5, 0.0, 0.0), (1.5, L, L), (n // 2, cross // 2, cross // 2))
+    else:
+        raise ValueError("ics must be 'glass' or 'lattice', got %r" % (ics,))
     lo[:, 0] = np.where(lo[:, 0] >= 1.0, lo[:, 0] - 2.0, lo[:, 0])
     pos = np.concatenate([hi, lo])
     N = pos.shape[0]
@@ -215,13 +270,13 @@ def sod_3d(n=64, cross=12, gamma=1.4, t_end=0.2):
     h = _h_from_density(rho / m, 3)
     meta = dict(rho_l=rho_l, p_l=p_l, rho_r=rho_r, p_r=p_r, gamma=gamma, centre=0.0,
                 half_width=0.5, variant="classic", dx_high=d, dx_low=2 * d, reference="exact_riemann",
-                cross_section=L * L)
+                cross_section=L * L, ics=ics)
     return Scene(
         name="sod3d", dim=3, pos=pos, vel=_vec(N), mass=np.full(N, m), u=u, h=h,
         params={"gamma": gamma}, t_end=t_end,
         box=(np.array([-1.0, 0.0, 0.0]), np.array([1.0, L, L])), periodic=(True, True, True),
         outputs=(t_end / 2,), metadata=meta,
-        description="3D Sod tube (classic), periodic, lattice spacings 1/n and 2/n")
+        description="3D Sod tube (classic), periodic, %s, mean spacings 1/n and 2/n" % ics)
 
 
 # ---------------------------------------------------------------------------

@@ -87,7 +87,7 @@ def test_sod_conservation(sod_runs, scheme):
 
 
 def test_sod_3d_runs_and_matches_the_exact_solution_coarsely():
-    sc = scenes.sod_3d(n=32, cross=12, t_end=0.1)
+    sc = scenes.sod_3d(n=32, t_end=0.1)
     ctx = sc.make_context(scheme="disph")
     _run(ctx, sc.t_end)
     P = ctx.particles()
@@ -96,6 +96,42 @@ def test_sod_3d_runs_and_matches_the_exact_solution_coarsely():
     # 32 particles per unit length: a coarse run; the initial jump is worth
     # L1 = 2 x 0.875 x 0.1 x ~1.7 (shock+contact speed) ~ 0.3 if nothing moved
     assert l1 < 0.08
+
+
+def test_sod_3d_star_plateau_from_glass():
+    """From the default glass start the star plateaus move at the exact u*
+    (a plateau value: only the O(h) ends of the window are smeared).  At
+    n = 32 we measured |v_star / u* - 1| = 4e-4 (SSPH); required < 2 %.  The
+    lattice start misses by 14 % at every n (scenes.sod_3d docstring)."""
+    from disph import report
+
+    sc = scenes.sod_3d(n=32)
+    assert sc.metadata["ics"] == "glass"
+    ctx = sc.make_context(scheme="ssph")
+    _run(ctx, sc.t_end)
+    ctx.compute_density()
+    state = {k: ctx.get(k) for k in ("pos", "vel", "rho", "p")}
+    _, extra = report.sod_errors(sc, state, sc.t_end)
+    assert abs(extra["v_star_rel"]) < 0.02
+
+
+def test_glass_is_uniform_and_periodic():
+    """A 16^3 glass: positions in the unit box, no two particles closer than
+    a quarter of the mean spacing, and SPH density uniform to 2 % (std/mean;
+    measured 0.6 %) -- evaluated on a periodic box, so the tiling is seamless."""
+    g = scenes.glass(16, 3)
+    assert g.shape == (4096, 3) and not g.flags.writeable
+    assert np.all((g >= 0) & (g < 1))
+    ctx = disph.Context(scheme="ssph", dim=3, box=((0, 0, 0), (1, 1, 1)), periodic=(True,) * 3)
+    n = len(g)
+    ctx.set_particles(g, np.zeros((n, 3)), np.full(n, 1.0 / n), np.ones(n),
+                      np.full(n, disph.kernels.h_guess(n, 3, 48)))
+    rho = ctx.density()["rho"]
+    assert rho.std() / rho.mean() < 0.02
+    from scipy.spatial import cKDTree
+
+    d, _ = cKDTree(g, boxsize=1.0).query(g, k=2)
+    assert d[:, 1].min() > 0.25 / 16
 
 
 # ------------------------------------------------- hydrostatic square ----

@@ -191,18 +191,18 @@ def sod_1d(n=400, variant="classic", gamma=1.4, t_end=0.2):
             variant, rho_l, rho_r, p_l, p_r))
 
 
-@functools.lru_cache(maxsize=8)
-def glass(m, dim=3, seed=0, steps=300):
-    """A periodic glass of m^dim particles in the unit box (read-only array,
-    cached per process): random positions relaxed by SSPH pressure forces
-    (cubic spline, default N_ngb, gamma 5/3, u = 1 held fixed) with the
-    velocities zeroed after every step.  The library is deterministic, so the
-    glass depends only on (m, dim, seed, steps).  After 300 steps the SPH
-    density of a 16^3 glass varies by 0.6 % (std / mean).  Tiles seamlessly:
-    periodic in every axis."""
+@functools.lru_cache(maxsize=16)
+def glass(count, dim=3, seed=0, steps=300):
+    """A periodic glass of `count` particles in the unit box (read-only
+    (count, 3) array, cached per process): random positions relaxed by SSPH
+    pressure forces (cubic spline, default N_ngb, gamma 5/3, u = 1 held
+    fixed) with the velocities zeroed after every step.  The library is
+    deterministic, so the glass depends only on (count, dim, seed, steps).
+    After 300 steps the SPH density of a 16^3 glass varies by 0.6 %
+    (std / mean).  Tiles seamlessly: periodic in every axis."""
     from .core import Context
 
-    N = int(m) ** dim
+    N = int(count)
     rng = np.random.default_rng(seed)
     pos = _vec(N)
     pos[:, :dim] = rng.random((N, dim))
@@ -252,8 +252,8 @@ def sod_3d(n=64, cross=16, gamma=1.4, t_end=0.2, ics="glass"):
     d = 1.0 / n
     L = cross * d
     if ics == "glass":
-        hi = _glass_slab(glass(cross, 3), L, -0.5, 0.5)
-        lo = _glass_slab(glass(cross // 2, 3, seed=1), L, 0.5, 1.5)
+        hi = _glass_slab(glass(cross ** 3, 3), L, -0.5, 0.5)
+        lo = _glass_slab(glass((cross // 2) ** 3, 3, seed=1), L, 0.5, 1.5)
     elif ics == "lattice":
         hi = lattice((-0.5, 0.0, 0.0), (0.5, L, L), (n, cross, cross))
         lo = lattice((0.5, 0.0, 0.0), (1.5, L, L), (n // 2, cross // 2, cross // 2))

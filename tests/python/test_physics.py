@@ -119,7 +119,7 @@ def test_glass_is_uniform_and_periodic():
     """A 16^3 glass: positions in the unit box, no two particles closer than
     a quarter of the mean spacing, and SPH density uniform to 2 % (std/mean;
     measured 0.6 %) -- evaluated on a periodic box, so the tiling is seamless."""
-    g = scenes.glass(16, 3)
+    g = scenes.glass(16 ** 3, 3)
     assert g.shape == (4096, 3) and not g.flags.writeable
     assert np.all((g >= 0) & (g < 1))
     ctx = disph.Context(scheme="ssph", dim=3, box=((0, 0, 0), (1, 1, 1)), periodic=(True,) * 3)

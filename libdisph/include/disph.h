@@ -115,7 +115,9 @@ enum disph_status {
 /* ---- Formulations (DISPH_PARAM_SCHEME) ---------------------------------- */
 enum disph_scheme {
   DISPH_SCHEME_SSPH = 0,  /* standard density-energy SPH                          */
-  DISPH_SCHEME_DISPH = 1  /* Saitoh & Makino (2013) DISPH, zeta = 1, y = q = P/(g-1) */
+  DISPH_SCHEME_DISPH = 1, /* Saitoh & Makino (2013) DISPH, zeta = 1, y = q = P/(g-1) */
+  DISPH_SCHEME_GDISPH = 2 /* generalised DISPH, y = sum Z W, Z ~ P^zeta dV evolved
+                             (DISPH_PARAM_ZETA, DISPH_FIELD_Z)  Since 0.2      */
 };
 
 /* ---- Kernels (DISPH_PARAM_KERNEL); support radius 2h for each ---------- */
@@ -157,7 +159,8 @@ enum disph_param {
   DISPH_PARAM_EXT_ACC_Z = 26,
   DISPH_PARAM_C_ENERGY = 27,    /* dt <= C_ENERGY u / |du/dt| (du/dt < 0) def 0.3 */
   DISPH_PARAM_U_FLOOR = 28,     /* u floor in the integrator, 0 = none  default 0 */
-  DISPH_PARAM_H_WEIGHT = 29     /* enum disph_h_weight: what h is solved from  default 0 */
+  DISPH_PARAM_H_WEIGHT = 29,    /* enum disph_h_weight: what h is solved from  default 0 */
+  DISPH_PARAM_ZETA = 30         /* GDISPH zeta, (0, 1]; setting it re-initialises Z  default 0.1 */
 };
 
 /* ---- Smoothing-length constraint (DISPH_PARAM_H_WEIGHT) ----------------- */
@@ -195,7 +198,12 @@ enum disph_field {
   DISPH_FIELD_BALSARA = 15, /* S out     Balsara factor (1 when switch is off) */
   DISPH_FIELD_DIVV = 16,    /* S out     SPH velocity divergence               */
   DISPH_FIELD_CURLV = 17,   /* S out     |SPH velocity curl|                   */
-  DISPH_FIELD_FLAGS = 18    /* int32 in  bit 0 (DISPH_FLAG_FIXED): wall particle */
+  DISPH_FIELD_FLAGS = 18,   /* int32 in  bit 0 (DISPH_FLAG_FIXED): wall particle */
+  DISPH_FIELD_Z = 19        /* S in/out  GDISPH's Z = P^zeta dV > 0, evolved by   */
+                            /*           disph_step; if never set, the first      */
+                            /*           density pass makes it from the SSPH      */
+                            /*           volume: ((g-1) m u)^zeta (m/rho)^(1-zeta) */
+                            /*           Only with DISPH_SCHEME_GDISPH.  Since 0.2 */
 };
 
 enum disph_flag {

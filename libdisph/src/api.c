@@ -94,6 +94,9 @@ DISPH_API int disph_step(disph_ctx *ctx, double dt_max, double *dt_taken) {
   const int dim = ctx->dim;
   const double cf = ctx->param[DISPH_PARAM_C_FORCE], ce = ctx->param[DISPH_PARAM_C_ENERGY];
   const double ufl = ctx->param[DISPH_PARAM_U_FLOOR];
+  const int gd = disph_ctx_ipar(ctx, DISPH_PARAM_SCHEME) == DISPH_SCHEME_GDISPH;
+  const double zeta = ctx->param[DISPH_PARAM_ZETA];
+  enum { NB = 9, NV = 5 }; /* backup: pos, vel, u, h, Z; half step: v, u, Z */
   double dt = dt_max;
   for (size_t k = 0; k < n; k++) {
     if (ctx->flags[k] & DISPH_FLAG_FIXED) continue;
@@ -108,6 +111,10 @@ DISPH_API int disph_step(disph_ctx *ctx, double dt_max, double *dt_taken) {
       const double de = ce * ctx->u[k] / -ctx->dudt[k];
       if (de < d) d = de;
     }
+    if (gd && ctx->dlnz[k] != 0) { /* the volume part of Z: at most a factor e^C_ENERGY */
+      const double dz = ce / ((1.0 - zeta) * fabs(ctx->dlnz[k]) + 1e-300);
+      if (dz < d) d = dz;
+    }
     if (d < dt) dt = d;
   }
   if (!(dt > 0) || !isfinite(dt)) {
@@ -117,7 +124,7 @@ DISPH_API int disph_step(disph_ctx *ctx, double dt_max, double *dt_taken) {
   /* Keep the state in the caller's order so a failure can restore it; the
    * half-kicked v and u (vh) are kept in the caller's order too, so that they
    * follow the particles through the re-sort. */
-  double *bk = malloc(8 * n * sizeof *bk), *vh = malloc(4 * n * sizeof *vh);
+  double *bk = malloc(NB * n * sizeof *bk), *vh = malloc(NV * n * sizeof *vh);
   if (!bk || !vh) {
     free(bk), free(vh);
     rc = disph_ctx_seterr(ctx, DISPH_ERR_NOMEM, "out of memory in disph_step");
@@ -125,15 +132,16 @@ DISPH_API int disph_step(disph_ctx *ctx, double dt_max, double *dt_taken) {
   }
   for (size_t k = 0; k < n; k++) {
     const size_t i = (size_t)ctx->order[k];
-    for (int d = 0; d < 3; d++) bk[8 * i + d] = ctx->pos[3 * k + d], bk[8 * i + 3 + d] = ctx->vel[3 * k + d];
-    bk[8 * i + 6] = ctx->u[k];
-    bk[8 * i + 7] = ctx->h[k];
+    for (int d = 0; d < 3; d++) bk[NB * i + d] = ctx->pos[3 * k + d], bk[NB * i + 3 + d] = ctx->vel[3 * k + d];
+    bk[NB * i + 6] = ctx->u[k];
+    bk[NB * i + 7] = ctx->h[k];
+    bk[NB * i + 8] = gd ? ctx->Z[k] : 0.0;
   }
   long clips = ctx->u_clips;
   const double hdt = 0.5 * dt;
   for (size_t k = 0; k < n; k++) {
     if (ctx->flags[k] & DISPH_FLAG_FIXED) continue; /* no kick, no drift */
-    double *x = ctx->pos + 3 * k, *v = ctx->vel + 3 * k, *hk = vh + 4 * (size_t)ctx->order[k];
+    double *x = ctx->pos + 3 * k, *v = ctx->vel + 3 * k, *hk = vh + NV * (size_t)ctx->order[k];
     const double *a = ctx->acc + 3 * k;
     for (int d = 0; d < dim; d++) {
       hk[d] = v[d] + a[d] * hdt;
@@ -143,6 +151,11 @@ DISPH_API int disph_step(disph_ctx *ctx, double dt_max, double *dt_taken) {
     }
     hk[3] = kick_u(ctx->u[k], ctx->dudt[k], hdt, ufl, &clips);
     ctx->u[k] = kick_u(ctx->u[k], ctx->dudt[k], dt, ufl, &clips); /* predicted */
+    if (gd) { /* d ln Z = zeta d ln u + (1 - zeta) d ln dV, the u part exactly */
+      const double u0 = bk[NB * (size_t)ctx->order[k] + 6], z0 = ctx->Z[k];
+      hk[4] = z0 * pow(hk[3] / u0, zeta) * exp((1.0 - zeta) * ctx->dlnz[k] * hdt);
+      ctx->Z[k] = z0 * pow(ctx->u[k] / u0, zeta) * exp((1.0 - zeta) * ctx->dlnz[k] * dt);
+    }
   }
   rc = disph_cells_build(ctx);
   if (!rc) rc = disph_density_run(ctx);
@@ -153,9 +166,12 @@ DISPH_API int disph_step(disph_ctx *ctx, double dt_max, double *dt_taken) {
       if (ctx->flags[k] & DISPH_FLAG_FIXED) continue;
       double *v = ctx->vel + 3 * k;
       const double *a = ctx->acc + 3 * k;
-      for (int d = 0; d < dim; d++) v[d] = vh[4 * i + d] + a[d] * hdt;
-      ctx->u[k] = kick_u(vh[4 * i + 3], ctx->dudt[k], hdt, ufl, &clips);
-      if (!isfinite(ctx->u[k]) || !isfinite(v[0]) || !isfinite(v[1]) || !isfinite(v[2])) {
+      for (int d = 0; d < dim; d++) v[d] = vh[NV * i + d] + a[d] * hdt;
+      ctx->u[k] = kick_u(vh[NV * i + 3], ctx->dudt[k], hdt, ufl, &clips);
+      if (gd)
+        ctx->Z[k] = vh[NV * i + 4] * pow(ctx->u[k] / vh[NV * i + 3], zeta) *
+                    exp((1.0 - zeta) * ctx->dlnz[k] * hdt);
+      if (!isfinite(ctx->u[k]) || (gd && !(ctx->Z[k] > 0 && isfinite(ctx->Z[k]))) || !isfinite(v[0]) || !isfinite(v[1]) || !isfinite(v[2])) {
         rc = disph_ctx_seterr(ctx, DISPH_ERR_NONPHYSICAL,
                               "particle %zu has a non-finite velocity or energy after the step", i);
         break;
@@ -165,9 +181,10 @@ DISPH_API int disph_step(disph_ctx *ctx, double dt_max, double *dt_taken) {
   if (rc) { /* restore the state before the step */
     for (size_t k = 0; k < n; k++) {
       const size_t i = (size_t)ctx->order[k];
-      for (int d = 0; d < 3; d++) ctx->pos[3 * k + d] = bk[8 * i + d], ctx->vel[3 * k + d] = bk[8 * i + 3 + d];
-      ctx->u[k] = bk[8 * i + 6];
-      ctx->h[k] = bk[8 * i + 7];
+      for (int d = 0; d < 3; d++) ctx->pos[3 * k + d] = bk[NB * i + d], ctx->vel[3 * k + d] = bk[NB * i + 3 + d];
+      ctx->u[k] = bk[NB * i + 6];
+      ctx->h[k] = bk[NB * i + 7];
+      if (gd) ctx->Z[k] = bk[NB * i + 8];
     }
     char msg[DISPH_ERRLEN];
     memcpy(msg, ctx->err, sizeof msg);

@@ -18,7 +18,7 @@ typedef struct param_def {
 static const param_def PARAMS[DISPH_NPARAM] = {
     {NULL, 0, 0, 0, 0},
     {"dim", 3, 1, 3, 1},
-    {"scheme", DISPH_SCHEME_DISPH, 0, 1, 1},
+    {"scheme", DISPH_SCHEME_DISPH, 0, 2, 1},
     {"gradh", 1, 0, 1, 1},
     {"kernel", DISPH_KERNEL_CUBIC, 0, 3, 1},
     {"ngb", 0, 0, 1e4, 0},
@@ -46,6 +46,7 @@ static const param_def PARAMS[DISPH_NPARAM] = {
     {"c_energy", 0.3, 1e-6, 10, 0},
     {"u_floor", 0, 0, 1e300, 0},
     {"h_weight", DISPH_H_WEIGHT_SCHEME, 0, 1, 1},
+    {"zeta", 0.1, 1e-3, 1, 0},
 };
 
 static int param_valid(int p) { return p >= 1 && p < DISPH_NPARAM; }
@@ -88,7 +89,7 @@ void disph_ctx_free_state(disph_ctx *ctx) {
   void *arrays[] = {ctx->px, ctx->py, ctx->pz, ctx->order, ctx->rank, ctx->pos, ctx->vel, ctx->mass, ctx->u,
                     ctx->h, ctx->flags, ctx->active, ctx->S, ctx->rho, ctx->P,
                     ctx->cs, ctx->f, ctx->nngb, ctx->divv, ctx->curlv, ctx->balsara,
-                    ctx->acc, ctx->dudt, ctx->vsig, ctx->dt};
+                    ctx->acc, ctx->dudt, ctx->vsig, ctx->dt, ctx->Z, ctx->dlnz};
   for (size_t i = 0; i < sizeof arrays / sizeof arrays[0]; i++) free(arrays[i]);
   disph_cells_free(&ctx->tree);
 }
@@ -116,6 +117,7 @@ DISPH_API int disph_ctx_set_param(disph_ctx *ctx, int param, double value) {
                             d->name, value);
   if (ctx->param[param] != value) {
     ctx->param[param] = value;
+    if (param == DISPH_PARAM_ZETA) ctx->z_set = 0; /* Z = P^zeta dV depends on zeta */
     /* Invalidate what depends on the parameter: the time-step coefficients
      * other than CFL and the thread count leave computed fields valid. */
     if (param == DISPH_PARAM_CFL || param == DISPH_PARAM_AV_ALPHA ||
@@ -170,7 +172,7 @@ DISPH_API const char *disph_kernel_name(int kernel) {
 
 static const char *FIELD_NAMES[DISPH_NFIELD] = {
     "pos", "vel", "mass", "u", "h", "acc", "dudt", "rho", "q", "p",
-    "cs", "gradh", "nngb", "vsig", "dt", "balsara", "divv", "curlv", "flags"};
+    "cs", "gradh", "nngb", "vsig", "dt", "balsara", "divv", "curlv", "flags", "z"};
 
 DISPH_API const char *disph_field_name(int field) {
   return (field >= 0 && field < DISPH_NFIELD) ? FIELD_NAMES[field] : NULL;

@@ -227,7 +227,7 @@ typedef struct dens_out {
   double *h, *S, *f, *nngb, *divv, *curlv;
 } dens_out;
 
-int disph_density_run(disph_ctx *ctx) {
+static int density_pass(disph_ctx *ctx) {
   const size_t n = ctx->n;
   const int dim = ctx->dim;
   const int ktype = disph_ctx_ipar(ctx, DISPH_PARAM_KERNEL);
@@ -485,4 +485,28 @@ int disph_density_run(disph_ctx *ctx) {
   ctx->h_iter_max = itmax_all;
   disph_cells_refresh_h(ctx);
   return DISPH_OK;
+}
+
+/* GDISPH needs Z.  If the caller has not set it (DISPH_FIELD_Z) for the
+ * current zeta, one SSPH pass gives the volume m/rho and
+ * Z = ((gamma - 1) m u)^zeta (m / rho)^(1 - zeta); the scene's own density,
+ * where known, is the better start (the Python scenes set it). */
+int disph_density_run(disph_ctx *ctx) {
+  if (disph_ctx_ipar(ctx, DISPH_PARAM_SCHEME) != DISPH_SCHEME_GDISPH || ctx->z_set)
+    return density_pass(ctx);
+  if (ctx->nactive)
+    return disph_ctx_seterr(ctx, DISPH_ERR_STATE,
+                            "gdisph with an active subset needs z for every particle: set "
+                            "DISPH_FIELD_Z first");
+  ctx->param[DISPH_PARAM_SCHEME] = DISPH_SCHEME_SSPH;
+  int rc = density_pass(ctx);
+  ctx->param[DISPH_PARAM_SCHEME] = DISPH_SCHEME_GDISPH;
+  if (rc) return rc;
+  const double g = ctx->param[DISPH_PARAM_GAMMA], zeta = ctx->param[DISPH_PARAM_ZETA];
+  for (size_t k = 0; k < ctx->n; k++) {
+    const double m = ctx->mass[k];
+    ctx->Z[k] = pow((g - 1.0) * m * ctx->u[k], zeta) * pow(m / ctx->rho[k], 1.0 - zeta);
+  }
+  ctx->z_set = 1;
+  return density_pass(ctx);
 }

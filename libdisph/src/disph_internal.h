@@ -28,8 +28,8 @@ static inline int disph_omp_nthreads(void) { return 1; }
 #define DISPH_PAR_MIN 16384
 #define DISPH_PAR_THREADS(ctx, n) ((n) >= DISPH_PAR_MIN ? DISPH_NTHREADS(ctx) : 1)
 
-#define DISPH_NPARAM 30      /* parameter ids are 1 .. DISPH_NPARAM - 1 */
-#define DISPH_NFIELD 19      /* field ids are 0 .. DISPH_NFIELD - 1     */
+#define DISPH_NPARAM 31      /* parameter ids are 1 .. DISPH_NPARAM - 1 */
+#define DISPH_NFIELD 20      /* field ids are 0 .. DISPH_NFIELD - 1     */
 #define DISPH_ERRLEN 256
 
 /* Linked-cell hierarchy: particles sorted along a Morton curve, cells split
@@ -88,6 +88,9 @@ struct disph_ctx {
   int dim;
 
   int have_density, have_forces; /* results valid for the current state */
+  double *Z;    /* GDISPH: Z = P^zeta dV (state, evolved by disph_step) */
+  double *dlnz; /* GDISPH: d ln dV / dt = f div v of the last force pass (Z update) */
+  int z_set;    /* Z holds values for the current zeta (set or initialised) */
   int h_iter_max;
   /* integrator */
   double time, last_dt, lib_seconds;

@@ -33,6 +33,8 @@ typedef struct fdata {
 
 typedef struct fout {
   double *acc, *dudt, *vsig;
+  double *duh; /* -(g-1) u f div v, div v with grad W(h_i) (= the hydrodynamic du/dt with
+                  grad-h), or NULL */
 } fout;
 
 typedef struct flist {
@@ -104,8 +106,10 @@ static int force_list(const disph_cand *b, double x0, double y0, double z0, doub
 
 /* The pair terms, written once for scalars and SIMD lanes (T, SEL, SQRT,
  * SHAPE, ZERO); r2, dx, dy, dz, vx, vy, vz (v_ij), and the neighbour's
- * i2hj, nrmj, Bj, Dj, csj, rhoj, Fj, mj are in scope; AX .. VS accumulate. */
-#define PAIR_TERMS(T, SEL, SQRT, SHAPE, ZERO, KT, KD, AX, AY, AZ, DU, VS)                      \
+ * i2hj, nrmj, Bj, Dj, csj, rhoj, Fj, mj are in scope; AX .. VS accumulate (DU the
+ * hydrodynamic du/dt, DV the viscous heating, DZ without grad-h the hydrodynamic
+ * du/dt with grad W(h_i) alone: -(g-1) u div v, GDISPH's volume rate). */
+#define PAIR_TERMS(T, SEL, SQRT, SHAPE, ZERO, KT, KD, AX, AY, AZ, DU, DV, DZ, VS)                   \
   do {                                                                                        \
     const T r = SQRT(r2), ir = 1.0 / r;                                                       \
     T w_, dwi, dwj;                                                                           \
@@ -122,6 +126,7 @@ static int force_list(const disph_cand *b, double x0, double y0, double z0, doub
     } else {                                                                                  \
       coef = (AB + Ci * Dj) * gbar;                                                           \
       DU += AB * gbar * vdx;                                                                  \
+      DZ += AB * gi * vdx;                                                                    \
     }                                                                                         \
     const T w = vdx * ir;                                                                     \
     const T wneg = SEL(w < 0.0, w, ZERO);                                                     \
@@ -131,7 +136,7 @@ static int force_list(const disph_cand *b, double x0, double y0, double z0, doub
       const T Pi = -half_alpha * 0.5 * (Fi + Fj) * vs * wneg / (0.5 * (rhoi + rhoj));         \
       const T mPi = mj * Pi * gbar;                                                           \
       coef += mPi;                                                                            \
-      DU += 0.5 * mPi * vdx;                                                                  \
+      DV += 0.5 * mPi * vdx;                                                                  \
     }                                                                                         \
     AX -= coef * dx;                                                                          \
     AY -= coef * dy;                                                                          \
@@ -156,7 +161,7 @@ static int force_list(const disph_cand *b, double x0, double y0, double z0, doub
     const disph_v2d i2hj = G2(i2h), nrmj = G2(nrm), Bj = G2(B), Dj = G2(D), csj = G2(cs);     \
     const disph_v2d rhoj = G2(rho), Fj = G2(F), mj = G2(mass);                                \
     PAIR_TERMS(disph_v2d, DISPH_SEL2, disph_v2_sqrt, disph_kernel_shape2, zero, KT, KD, ax,   \
-               ay, az, du, vsig);                                                             \
+               ay, az, du, dv, dvz, vsig);                                                     \
   }
 #else
 #define FORCE_LOOP(KT, KD)                                                                     \
@@ -170,7 +175,7 @@ static int force_list(const disph_cand *b, double x0, double y0, double z0, doub
       const double i2hj = fd->i2h[j], nrmj = fd->nrm[j], Bj = fd->B[j], Dj = fd->D[j];        \
       const double csj = fd->cs[j], rhoj = fd->rho[j], Fj = fd->F[j], mj = fd->mass[j];       \
       PAIR_TERMS(double, DISPH_SEL1, SQRT1, disph_kernel_shape, 0.0, KT, KD, ax[q], ay[q],    \
-                 az[q], du[q], vsig[q]);                                                      \
+                 az[q], du[q], dv[q], dvz[q], vsig[q]);                                        \
     }
 #endif
 
@@ -188,17 +193,21 @@ static inline int force_one(const fdata *fd, const disph_cand *b, size_t k, int 
   const double half_alpha = 0.5 * fd->alpha, beta = fd->beta;
 #ifdef DISPH_SIMD
   const disph_v2d zero = DISPH_V2_SET1(0.0);
-  disph_v2d ax = zero, ay = zero, az = zero, du = zero, vsig = DISPH_V2_SET1(2.0 * ci);
+  disph_v2d ax = zero, ay = zero, az = zero, du = zero, dv = zero, dvz = zero,
+            vsig = DISPH_V2_SET1(2.0 * ci);
 #else
   double ax[DISPH_LANES] = {0}, ay[DISPH_LANES] = {0}, az[DISPH_LANES] = {0},
-         du[DISPH_LANES] = {0}, vsig[DISPH_LANES];
+         du[DISPH_LANES] = {0}, dv[DISPH_LANES] = {0}, dvz[DISPH_LANES] = {0},
+         vsig[DISPH_LANES];
   for (int q = 0; q < DISPH_LANES; q++) vsig[q] = 2.0 * ci;
 #endif
   DISPH_KERNEL_DISPATCH(fd->ktype, fd->dim, FORCE_LOOP);
   o->acc[3 * k] = ax[0] + ax[1];
   o->acc[3 * k + 1] = ay[0] + ay[1];
   o->acc[3 * k + 2] = az[0] + az[1];
-  o->dudt[k] = du[0] + du[1];
+  const double duh = du[0] + du[1];
+  o->dudt[k] = duh + (dv[0] + dv[1]);
+  if (o->duh) o->duh[k] = GRADH ? duh : dvz[0] + dvz[1];
   o->vsig[k] = vsig[0] > vsig[1] ? vsig[0] : vsig[1];
   return 0;
 }
@@ -231,8 +240,10 @@ int disph_forces_run(disph_ctx *ctx) {
   o.dudt = malloc(n * sizeof(double));
   o.vsig = malloc(n * sizeof(double));
   double *dt = malloc(n * sizeof(double));
-  if (!buf || !o.acc || !o.dudt || !o.vsig || !dt) {
-    free(buf), free(o.acc), free(o.dudt), free(o.vsig), free(dt);
+  const int gd = disph_ctx_ipar(ctx, DISPH_PARAM_SCHEME) == DISPH_SCHEME_GDISPH;
+  o.duh = gd ? malloc(n * sizeof(double)) : NULL;
+  if (!buf || !o.acc || !o.dudt || !o.vsig || !dt || (gd && !o.duh)) {
+    free(buf), free(o.acc), free(o.dudt), free(o.vsig), free(dt), free(o.duh);
     return disph_ctx_seterr(ctx, DISPH_ERR_NOMEM, "out of memory in the force pass");
   }
   double *H2 = buf, *i2h = buf + 5 * n, *nrm = buf + 6 * n;
@@ -301,6 +312,7 @@ int disph_forces_run(disph_ctx *ctx) {
           if (ctx->flags[k] & DISPH_FLAG_FIXED) {
             o.acc[3 * (size_t)k] = o.acc[3 * (size_t)k + 1] = o.acc[3 * (size_t)k + 2] = 0.0;
             o.dudt[k] = 0.0;
+            if (o.duh) o.duh[k] = 0.0;
             o.vsig[k] = 2.0 * ctx->cs[k];
           } else {
             if (fn(&fd, &cb, (size_t)k, cb.n + (k - ls), &o, &fl)) {
@@ -322,8 +334,14 @@ int disph_forces_run(disph_ctx *ctx) {
   }
   free(buf);
   if (nomem) {
-    free(o.acc), free(o.dudt), free(o.vsig), free(dt);
+    free(o.acc), free(o.dudt), free(o.vsig), free(dt), free(o.duh);
     return disph_ctx_seterr(ctx, DISPH_ERR_NOMEM, "out of memory in the force pass");
+  }
+  if (gd) { /* d ln dV/dt = f div v = -duh / ((g-1) u), for the Z update of disph_step */
+    const double gm1 = ctx->param[DISPH_PARAM_GAMMA] - 1.0;
+    for (size_t k = 0; k < n; k++)
+      if (ctx->active[k]) ctx->dlnz[k] = -o.duh[k] / (gm1 * ctx->u[k]);
+    free(o.duh);
   }
   free(ctx->acc), free(ctx->dudt), free(ctx->vsig), free(ctx->dt);
   ctx->acc = o.acc, ctx->dudt = o.dudt, ctx->vsig = o.vsig, ctx->dt = dt;

@@ -62,7 +62,8 @@ static int field_kind(int field) {
   case DISPH_FIELD_Q:
   case DISPH_FIELD_P:
   case DISPH_FIELD_CS:
-  case DISPH_FIELD_GRADH: return 1;
+  case DISPH_FIELD_GRADH:
+  case DISPH_FIELD_Z: return 1;
   case DISPH_FIELD_BALSARA: return 0;
   default: return -1;
   }
@@ -92,7 +93,8 @@ DISPH_API int disph_set_particles(disph_ctx *ctx, size_t n, const double *pos, c
   tmp.dim = dim;
   for (int d = 0; d < 3; d++) tmp.box_lo[d] = lo[d], tmp.box_len[d] = len[d], tmp.periodic[d] = per[d];
   double **s1[] = {&tmp.mass, &tmp.u, &tmp.h, &tmp.S, &tmp.rho, &tmp.P, &tmp.cs, &tmp.f,
-                   &tmp.nngb, &tmp.divv, &tmp.curlv, &tmp.balsara, &tmp.dudt, &tmp.vsig, &tmp.dt};
+                   &tmp.nngb, &tmp.divv, &tmp.curlv, &tmp.balsara, &tmp.dudt, &tmp.vsig, &tmp.dt,
+                   &tmp.Z, &tmp.dlnz};
   double **s3[] = {&tmp.pos, &tmp.vel, &tmp.acc};
   int fail = 0;
   for (size_t i = 0; i < sizeof s1 / sizeof s1[0]; i++) fail |= !(*s1[i] = calloc(n, sizeof(double)));
@@ -152,6 +154,7 @@ static double *field_ptr(const disph_ctx *ctx, int field) {
   case DISPH_FIELD_BALSARA: return ctx->balsara;
   case DISPH_FIELD_DIVV: return ctx->divv;
   case DISPH_FIELD_CURLV: return ctx->curlv;
+  case DISPH_FIELD_Z: return ctx->Z;
   default: return NULL;
   }
 }
@@ -182,7 +185,7 @@ DISPH_API int disph_set_field(disph_ctx *ctx, int field, size_t n, const double 
                             "dimension or periodicity changed: call disph_set_particles again");
   if ((rc = check_array(ctx, field, data, n, nc, kind, dim, lo, len, per))) return rc;
   double *dst = field_ptr(ctx, field);
-  const int is_input = field <= DISPH_FIELD_H;
+  const int is_input = field <= DISPH_FIELD_H || field == DISPH_FIELD_Z;
   for (size_t i = 0; i < n; i++) {
     const size_t k = (size_t)ctx->rank[i];
     if (!is_input && ctx->active[k]) continue; /* active ones are computed */
@@ -191,6 +194,11 @@ DISPH_API int disph_set_field(disph_ctx *ctx, int field, size_t n, const double 
   if (field == DISPH_FIELD_Q && disph_ctx_ipar(ctx, DISPH_PARAM_SCHEME) == DISPH_SCHEME_SSPH)
     for (size_t k = 0; k < n; k++)
       if (!ctx->active[k]) ctx->S[k] /= ctx->u[k];
+  /* GDISPH keeps y = sum Z W; q = P/(g-1) = U y / Z (set Z first) */
+  if (field == DISPH_FIELD_Q && disph_ctx_ipar(ctx, DISPH_PARAM_SCHEME) == DISPH_SCHEME_GDISPH)
+    for (size_t k = 0; k < n; k++)
+      if (!ctx->active[k]) ctx->S[k] *= ctx->Z[k] / (ctx->mass[k] * ctx->u[k]);
+  if (field == DISPH_FIELD_Z) ctx->z_set = 1;
   if (field == DISPH_FIELD_POS) {
     if ((rc = disph_cells_build(ctx))) return rc;
   }
@@ -258,7 +266,12 @@ DISPH_API int disph_get_field(const disph_ctx *ctx_c, int field, size_t n, doubl
     return disph_ctx_seterr(ctx, DISPH_ERR_INVALID_ARG, "field %d cannot be read as double", field);
   const int is_force = field == DISPH_FIELD_ACC || field == DISPH_FIELD_DUDT ||
                        field == DISPH_FIELD_VSIG || field == DISPH_FIELD_DT;
-  const int is_density = field >= DISPH_FIELD_RHO && !is_force;
+  const int is_density = field >= DISPH_FIELD_RHO && !is_force && field != DISPH_FIELD_Z;
+  const int gd = disph_ctx_ipar(ctx, DISPH_PARAM_SCHEME) == DISPH_SCHEME_GDISPH;
+  if (field == DISPH_FIELD_Z && !(gd && ctx->z_set))
+    return disph_ctx_seterr(ctx, DISPH_ERR_STATE,
+                            "z is GDISPH's variable: set scheme = gdisph and set z or run a "
+                            "density pass first");
   if (is_force && !ctx->have_forces)
     return disph_ctx_seterr(ctx, DISPH_ERR_STATE, "%s is not computed: call disph_compute_forces",
                             disph_field_name(field));
@@ -270,12 +283,14 @@ DISPH_API int disph_get_field(const disph_ctx *ctx_c, int field, size_t n, doubl
   const double *src = field_ptr(ctx, field);
   const int ssph_q = field == DISPH_FIELD_Q &&
                      disph_ctx_ipar(ctx, DISPH_PARAM_SCHEME) == DISPH_SCHEME_SSPH;
-  const int all = field <= DISPH_FIELD_H || ctx->nactive == 0;
+  const int gd_q = field == DISPH_FIELD_Q && gd;
+  const int all = field <= DISPH_FIELD_H || field == DISPH_FIELD_Z || ctx->nactive == 0;
   for (size_t k = 0; k < n; k++) {
     if (!all && !ctx->active[k]) continue;
     const size_t i = (size_t)ctx->order[k];
     for (int c = 0; c < nc; c++) out[i * nc + c] = src[k * nc + c];
     if (ssph_q) out[i] *= ctx->u[k];
+    if (gd_q) out[i] *= ctx->mass[k] * ctx->u[k] / ctx->Z[k];
   }
   disph_ctx_clear_error(ctx);
   return DISPH_OK;

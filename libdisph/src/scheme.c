@@ -6,11 +6,13 @@
 
 extern const disph_scheme_def disph_scheme_ssph;
 extern const disph_scheme_def disph_scheme_disph;
+extern const disph_scheme_def disph_scheme_gdisph;
 
 const disph_scheme_def *disph_scheme_get(int scheme) {
   switch (scheme) {
   case DISPH_SCHEME_SSPH: return &disph_scheme_ssph;
   case DISPH_SCHEME_DISPH: return &disph_scheme_disph;
+  case DISPH_SCHEME_GDISPH: return &disph_scheme_gdisph;
   default: return 0;
   }
 }

@@ -1,7 +1,7 @@
 """Command line: ``python -m disph run|plot|scenes|report``.
 
   python -m disph scenes
-  python -m disph run <scene> [--scheme ssph|disph] [--kernel K] [--n N]
+  python -m disph run <scene> [--scheme ssph|disph|gdisph] [--kernel K] [--n N]
                       [--t-end T] [--out DIR] [--threads T] [--n-out K]
                       [--param name=value ...] [--no-progress]
   python -m disph plot DIR [--out PNGDIR]
@@ -35,7 +35,7 @@ def build_parser():
 
     r = sub.add_parser("run", help="run a scene, writing snapshots and conserved.csv")
     r.add_argument("scene")
-    r.add_argument("--scheme", default="disph", choices=["ssph", "disph"])
+    r.add_argument("--scheme", default="disph", choices=["ssph", "disph", "gdisph"])
     r.add_argument("--kernel", default="cubic")
     r.add_argument("--n", type=int, default=None, help="resolution (scene-specific meaning)")
     r.add_argument("--t-end", type=float, default=None, dest="t_end")

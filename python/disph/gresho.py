@@ -83,7 +83,7 @@ def gresho_chan(n=64, rho=1.0, p0=5.0, gamma=5.0 / 3.0, t_end=1.0):
                 mach_peak=float(1.0 / c_peak), orbit_time_peak=float(2 * np.pi * 0.2),
                 reference="gresho")
     return Scene(
-        name="gresho", dim=2, pos=pos, vel=vel, mass=np.full(N, m), u=u, h=h,
+        name="gresho", rho0=np.full(N, rho), dim=2, pos=pos, vel=vel, mass=np.full(N, m), u=u, h=h,
         params={"gamma": gamma}, t_end=t_end,
         box=(np.array([-0.5, -0.5, 0.0]), np.array([0.5, 0.5, 1.0])), periodic=(True, True, False),
         outputs=(t_end / 2,), metadata=meta,

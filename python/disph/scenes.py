@@ -56,6 +56,7 @@ class Scene:
     outputs: tuple = ()        # suggested snapshot times (t_end is always added)
     metadata: dict = field(default_factory=dict)
     description: str = ""
+    rho0: Optional[np.ndarray] = None  # the set-up's density, where known (GDISPH's initial Z)
 
     @property
     def n(self):
@@ -86,7 +87,15 @@ class Scene:
         ctx = Context(**kw)
         ctx.set_particles(self.pos, self.vel, self.mass, self.u,
                           self.h_guess(kernel, kw.get("ngb")), flags=self.flags)
+        if scheme == "gdisph" and self.rho0 is not None:
+            ctx.set_field("z", self.initial_z(ctx.get_param("zeta")))
         return ctx
+
+    def initial_z(self, zeta):
+        """GDISPH's Z = P^zeta dV of the set-up, ((g-1) m u)^zeta (m/rho0)^(1-zeta)
+        (without rho0 the library starts from the SSPH volume instead)."""
+        g = self.gamma
+        return ((g - 1.0) * self.mass * self.u) ** zeta * (self.mass / self.rho0) ** (1.0 - zeta)
 
     def output_times(self, n_out=None):
         if n_out:
@@ -183,7 +192,7 @@ def sod_1d(n=400, variant="classic", gamma=1.4, t_end=0.2):
                 half_width=0.5, variant=variant, rho_r_lattice=rho_r_actual,
                 n_high=n, n_low=n_r, dx_high=dx_l, dx_low=1.0 / n_r, reference="exact_riemann")
     return Scene(
-        name="sod1d", dim=1, pos=pos, vel=_vec(N), mass=np.full(N, m), u=u, h=h,
+        name="sod1d", rho0=rho_nom, dim=1, pos=pos, vel=_vec(N), mass=np.full(N, m), u=u, h=h,
         params={"gamma": gamma}, t_end=t_end,
         box=(np.array([-1.0, 0.0, 0.0]), np.array([1.0, 1.0, 1.0])), periodic=(True, False, False),
         outputs=(t_end / 2,), metadata=meta,
@@ -272,7 +281,7 @@ def sod_3d(n=64, cross=16, gamma=1.4, t_end=0.2, ics="glass"):
                 half_width=0.5, variant="classic", dx_high=d, dx_low=2 * d, reference="exact_riemann",
                 cross_section=L * L, ics=ics)
     return Scene(
-        name="sod3d", dim=3, pos=pos, vel=_vec(N), mass=np.full(N, m), u=u, h=h,
+        name="sod3d", rho0=rho, dim=3, pos=pos, vel=_vec(N), mass=np.full(N, m), u=u, h=h,
         params={"gamma": gamma}, t_end=t_end,
         box=(np.array([-1.0, 0.0, 0.0]), np.array([1.0, L, L])), periodic=(True, True, True),
         outputs=(t_end / 2,), metadata=meta,
@@ -314,7 +323,7 @@ def hydrostatic_square(n=64, rho_in=4.0, rho_out=1.0, pressure=2.5, gamma=5.0 / 
                 half_size=0.25, n_inner=nin, inner_index=(0, nin), sound_speed_in=c_in,
                 sound_crossing_time=0.5 / c_in)
     return Scene(
-        name="square", dim=2, pos=pos, vel=_vec(N), mass=np.full(N, m), u=u, h=h,
+        name="square", rho0=rho, dim=2, pos=pos, vel=_vec(N), mass=np.full(N, m), u=u, h=h,
         params={"gamma": gamma}, t_end=t_end,
         box=(np.array([-0.5, -0.5, 0.0]), np.array([0.5, 0.5, 1.0])), periodic=(True, True, False),
         outputs=tuple(np.arange(1.0, t_end, 1.0)), metadata=meta,
@@ -377,7 +386,7 @@ def kelvin_helmholtz(n=128, contrast=2.0, amplitude=0.025, velocity=0.5, pressur
                 growth_rate=growth, tau_kh=tau_kh, band_index=(namb, N))
     name = "kh" if abs(contrast - 2.0) < 1e-12 else ("kh8" if abs(contrast - 8.0) < 1e-12 else "kh")
     return Scene(
-        name=name, dim=2, pos=pos, vel=vel, mass=np.full(N, m), u=u, h=h,
+        name=name, rho0=rho, dim=2, pos=pos, vel=vel, mass=np.full(N, m), u=u, h=h,
         params={"gamma": gamma}, t_end=t_end,
         box=(np.array([0.0, 0.0, 0.0]), np.array([1.0, 1.0, 1.0])), periodic=(True, True, False),
         outputs=tuple(np.arange(0.5, t_end, 0.5)), metadata=meta,
@@ -445,7 +454,7 @@ def rayleigh_taylor(n=64, rho_light=1.0, rho_heavy=2.0, g=0.5, p0=2.5, gamma=1.4
                 n_wall=int(flags.sum()), wall_rows=wall_rows)
     ymin, ymax = y.min() - d_l, y.max() + d_l
     return Scene(
-        name="rt", dim=2, pos=pos, vel=vel, mass=np.full(N, m), u=u, h=h,
+        name="rt", rho0=rho, dim=2, pos=pos, vel=vel, mass=np.full(N, m), u=u, h=h,
         params={"gamma": gamma, "ext_acc_y": -g}, t_end=t_end,
         box=(np.array([0.0, ymin, 0.0]), np.array([W, ymax, 1.0])), periodic=(True, False, False),
         flags=flags, outputs=tuple(np.arange(1.0, t_end, 1.0)), metadata=meta,
@@ -479,7 +488,7 @@ def sedov_taylor(n=32, energy=1.0, rho=1.0, u_background=1e-5, gamma=5.0 / 3.0, 
     meta = dict(energy=energy, rho=rho, u_background=u_background, gamma=gamma, h_inject=h0,
                 n_injected=int((w > 0).sum()), reference="sedov")
     return Scene(
-        name="sedov", dim=3, pos=pos, vel=_vec(N), mass=np.full(N, m), u=u, h=h,
+        name="sedov", rho0=np.full(N, rho), dim=3, pos=pos, vel=_vec(N), mass=np.full(N, m), u=u, h=h,
         params={"gamma": gamma}, t_end=t_end,
         box=(np.array([-0.5] * 3), np.array([0.5] * 3)), periodic=(True, True, True),
         outputs=(t_end / 4, t_end / 2), metadata=meta,
@@ -533,7 +542,7 @@ def blob(n=3, chi=10.0, mach=2.7, radius=1.0, box=(30.0, 10.0, 10.0), pressure=1
                 u_wind=pressure / ((gamma - 1) * rho_w), pressure=pressure, gamma=gamma,
                 tau_cr=tau_cr, tau_kh=tau_kh, cloud_index=(nw, N), cloud_centre=tuple(c0))
     return Scene(
-        name="blob", dim=3, pos=pos, vel=vel, mass=np.full(N, m), u=u, h=h,
+        name="blob", rho0=rho, dim=3, pos=pos, vel=vel, mass=np.full(N, m), u=u, h=h,
         params={"gamma": gamma}, t_end=t_end,
         box=(np.zeros(3), L), periodic=(True, True, True),
         outputs=tuple(np.arange(0.5, t_end / tau_kh, 0.5) * tau_kh), metadata=meta,

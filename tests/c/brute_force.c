@@ -24,6 +24,8 @@ void bf_params_default(bf_params *p) {
   p->beta = 3.0;
   p->balsara = 0;
   p->cfl = 0.3;
+  p->zeta = 0.1;
+  p->Z = NULL;
   for (int d = 0; d < 3; d++) {
     p->box_min[d] = 0.0;
     p->box_max[d] = 1.0;
@@ -75,7 +77,8 @@ double bf_sep(const bf_params *p, const double *xi, const double *xj, double dx[
   return sqrt(r2);
 }
 
-static double weight(const bf_params *p, double m, double u) {
+static double weight(const bf_params *p, double m, double u, size_t j) {
+  if (p->scheme == DISPH_SCHEME_GDISPH) return p->Z[j];
   return p->scheme == DISPH_SCHEME_DISPH ? m * u : m;
 }
 
@@ -107,7 +110,7 @@ void bf_density(const bf_params *p, size_t n, const double *pos, const double *v
       if (rr < Hlo) nlo += 1;
       double W, dWdr, dWdh;
       disph_kernel_eval(&k, rr, h[i], &W, &dWdr, &dWdh);
-      const double wj = weight(p, mass[j], u[j]);
+      const double wj = weight(p, mass[j], u[j], j);
       S += wj * W;
       dS += wj * dWdh;
       dSa += fabs(wj * dWdh);
@@ -134,7 +137,7 @@ void bf_density(const bf_params *p, size_t n, const double *pos, const double *v
     r->nngb[i] = nn;
     r->nngb_lo[i] = nlo;
     r->nngb_hi[i] = nhi;
-    const double wi = weight(p, mass[i], u[i]);
+    const double wi = weight(p, mass[i], u[i], i);
     r->constraint[i] = c_dim(D) * pow(H, D) * S / wi;
     const double x = h[i] / (D * S) * dS;
     r->f_true[i] = 1.0 / (1.0 + x);
@@ -149,6 +152,11 @@ void bf_density(const bf_params *p, size_t n, const double *pos, const double *v
       r->q[i] = S;
       r->P[i] = (g - 1.0) * S;
       r->rho[i] = S / u[i];
+    } else if (p->scheme == DISPH_SCHEME_GDISPH) {
+      const double dV = p->Z[i] / S;
+      r->rho[i] = mass[i] / dV;
+      r->P[i] = (g - 1.0) * mass[i] * u[i] / dV;
+      r->q[i] = r->P[i] / (g - 1.0);
     } else {
       r->rho[i] = S;
       r->P[i] = (g - 1.0) * S * u[i];
@@ -180,7 +188,13 @@ void bf_forces(const bf_params *p, size_t n, const double *pos, const double *ve
   double *A = malloc(n * sizeof *A), *B = malloc(n * sizeof *B);
   double *C = malloc(n * sizeof *C), *Dc = malloc(n * sizeof *Dc);
   for (size_t i = 0; i < n; i++) {
-    if (disph) {
+    if (p->scheme == DISPH_SCHEME_GDISPH) {
+      const double Z = p->Z[i], S = r->S[i], Pf = r->P[i] * r->f[i];
+      A[i] = Z * Pf / (mass[i] * S * S);
+      B[i] = Z;
+      C[i] = Z / mass[i];
+      Dc[i] = Z * Pf / (S * S);
+    } else if (disph) {
       A[i] = (g - 1.0) * u[i] * r->f[i] / r->q[i];
       B[i] = mass[i] * u[i];
       C[i] = (g - 1.0) * u[i];

@@ -1,5 +1,5 @@
 /* test_api.c -- the public interface contract of disph.h:
- *   versions, status strings, names, parameter table (every id 1..29: name,
+ *   versions, status strings, names, parameter table (every id 1..30: name,
  *   bounds, default, get/set at the bounds, rejection outside them and of
  *   non-whole integer values, old value kept), unknown ids, invalid particle
  *   input (NULL ctx / arrays, n = 0, NaN / inf, non-positive m / u / h, outside
@@ -100,7 +100,9 @@ static void test_static(void) {
         "scheme 0 name");
   CHECK(disph_scheme_name(DISPH_SCHEME_DISPH) && !strcmp(disph_scheme_name(1), "disph"),
         "scheme 1 name");
-  CHECK(disph_scheme_name(2) == NULL && disph_scheme_name(-1) == NULL, "unknown scheme name");
+  CHECK(disph_scheme_name(DISPH_SCHEME_GDISPH) && !strcmp(disph_scheme_name(2), "gdisph"),
+        "scheme 2 name");
+  CHECK(disph_scheme_name(3) == NULL && disph_scheme_name(-1) == NULL, "unknown scheme name");
   CHECK(disph_kernel_name(2) && !strcmp(disph_kernel_name(2), "wendland_c4"), "kernel 2 name");
   for (int k = 0; k < 4; k++) {
     CHECK(disph_kernel_name(k) && strlen(disph_kernel_name(k)) > 0, "kernel %d unnamed", k);
@@ -112,7 +114,7 @@ static void test_static(void) {
   CHECK(disph_kernel_name(4) == NULL && disph_kernel_name(-1) == NULL, "unknown kernel name");
   CHECK(disph_field_name(DISPH_FIELD_ACC) && !strcmp(disph_field_name(DISPH_FIELD_ACC), "acc"),
         "field acc name");
-  for (int f = 0; f <= DISPH_FIELD_FLAGS; f++) {
+  for (int f = 0; f <= DISPH_FIELD_Z; f++) {
     const char *nm = disph_field_name(f);
     CHECK(nm && strlen(nm) > 0, "field %d unnamed", f);
     for (int g = 0; g < f; g++)
@@ -122,9 +124,9 @@ static void test_static(void) {
     CHECK(disph_field_components(f) == want, "field %d components %d", f,
           disph_field_components(f));
   }
-  CHECK(disph_field_name(DISPH_FIELD_FLAGS + 1) == NULL && disph_field_name(-1) == NULL,
+  CHECK(disph_field_name(DISPH_FIELD_Z + 1) == NULL && disph_field_name(-1) == NULL,
         "unknown field name");
-  CHECK(disph_field_components(DISPH_FIELD_FLAGS + 1) == 0 && disph_field_components(-1) == 0,
+  CHECK(disph_field_components(DISPH_FIELD_Z + 1) == 0 && disph_field_components(-1) == 0,
         "unknown field components");
   CHECK(disph_ctx_last_error(NULL) != NULL, "last_error(NULL) is NULL");
 }
@@ -133,16 +135,16 @@ static void test_static(void) {
 
 static void test_params(void) {
   /* documented defaults (disph.h) */
-  static const double doc_def[30] = {
+  static const double doc_def[31] = {
       0,   3, DISPH_SCHEME_DISPH, 1, DISPH_KERNEL_CUBIC, 0,   5.0 / 3.0, 1, 3, 0,
       1e-6, 100, 0.3, 0.25, 0,   0,   0, 0, 1, 1,
-      1,   0, 0, 0, 0, 0, 0, 0.3, 0, DISPH_H_WEIGHT_SCHEME};
+      1,   0, 0, 0, 0, 0, 0, 0.3, 0, DISPH_H_WEIGHT_SCHEME, 0.1};
   disph_ctx *ctx = disph_ctx_create();
   CHECK(ctx != NULL, "ctx_create");
   if (!ctx) return;
   CHECK(strcmp(disph_ctx_last_error(ctx), "") == 0, "fresh ctx has an error message");
-  const char *names[30] = {0};
-  for (int id = 1; id <= 29; id++) {
+  const char *names[31] = {0};
+  for (int id = 1; id <= 30; id++) {
     const char *nm = disph_param_name(id);
     names[id] = nm;
     CHECK(nm && strlen(nm) > 0, "param %d unnamed", id);
@@ -217,14 +219,16 @@ static void test_params(void) {
   disph_ctx_get_param(ctx, DISPH_PARAM_DIM, &dim);
   CHECK(dim == 2, "dim %g after rejected sets, want 2", dim);
   CHECK(disph_ctx_set_param(ctx, DISPH_PARAM_KERNEL, 4) == DISPH_ERR_PARAM, "kernel 4 accepted");
-  CHECK(disph_ctx_set_param(ctx, DISPH_PARAM_SCHEME, 2) == DISPH_ERR_PARAM, "scheme 2 accepted");
+  CHECK(disph_ctx_set_param(ctx, DISPH_PARAM_SCHEME, 3) == DISPH_ERR_PARAM, "scheme 3 accepted");
+  CHECK(disph_ctx_set_param(ctx, DISPH_PARAM_ZETA, 0) == DISPH_ERR_PARAM, "zeta 0 accepted");
+  CHECK(disph_ctx_set_param(ctx, DISPH_PARAM_ZETA, 1.5) == DISPH_ERR_PARAM, "zeta 1.5 accepted");
   CHECK(disph_ctx_set_param(ctx, DISPH_PARAM_H_TOL, 0) == DISPH_ERR_PARAM, "h_tol 0 accepted");
   CHECK(disph_ctx_set_param(ctx, DISPH_PARAM_AV_ALPHA, -1) == DISPH_ERR_PARAM, "alpha -1 accepted");
   CHECK(disph_ctx_set_param(ctx, DISPH_PARAM_EXT_ACC_X, INFINITY) == DISPH_ERR_PARAM,
         "ext_acc inf accepted");
 
   /* unknown ids */
-  const int unk[4] = {0, 30, 999, -1};
+  const int unk[4] = {0, 31, 999, -1};
   for (int k = 0; k < 4; k++) {
     const int id = unk[k];
     double v = 42, lo = 42, hi = 42;
@@ -422,7 +426,7 @@ static void test_state(void) {
         disph_ctx_last_error(ctx));
   CHECK(disph_get_field(ctx, DISPH_FIELD_ACC, n, buf) == DISPH_OK, "acc after forces");
   /* unknown / unreadable fields, wrong n, NULL out */
-  const int badf[] = {-1, DISPH_FIELD_FLAGS + 1, 99, 1000};
+  const int badf[] = {-1, DISPH_FIELD_Z + 1, 99, 1000};
   for (size_t k = 0; k < sizeof badf / sizeof badf[0]; k++) {
     fill_sentinel(buf, 3 * n);
     CHECK(disph_get_field(ctx, badf[k], n, buf) != DISPH_OK && all_sentinel(buf, 3 * n),

@@ -14,7 +14,7 @@
  *    equal to the brute-force heating, and the kinetic-energy rate drops by
  *    exactly the total heating.
  * 3. Determinism: 1 and 2 threads (DISPH, 20000 particles) and 1, 2, 3 threads
- *    (SSPH, 5000) give bitwise identical output fields (3D, clustered so that
+ *    (SSPH and GDISPH, 5000) give bitwise identical output fields (3D, clustered so that
  *    h varies over two decades; fewer particles without OpenMP).
  */
 #include <math.h>
@@ -420,6 +420,7 @@ static void test_determinism(void) {
   const int t12[2] = {1, 2}, t123[3] = {1, 2, 3};
   determinism_run(n, DISPH_SCHEME_DISPH, t12, 2);
   determinism_run(n / 4, DISPH_SCHEME_SSPH, t123, 3);
+  determinism_run(n / 4, DISPH_SCHEME_GDISPH, t123, 3);
 }
 
 int main(void) {

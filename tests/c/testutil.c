@@ -92,6 +92,7 @@ int tu_apply_params(disph_ctx *ctx, const bf_params *p) {
       {DISPH_PARAM_AV_BETA, p->beta},
       {DISPH_PARAM_AV_BALSARA, p->balsara},
       {DISPH_PARAM_CFL, p->cfl},
+      {DISPH_PARAM_ZETA, p->zeta},
       {DISPH_PARAM_BOX_MIN_X, p->box_min[0]},
       {DISPH_PARAM_BOX_MIN_Y, p->box_min[1]},
       {DISPH_PARAM_BOX_MIN_Z, p->box_min[2]},
@@ -137,6 +138,11 @@ int tu_run(disph_ctx *ctx, const bf_params *p, const tu_set *s, int forces) {
   rc = disph_set_particles(ctx, s->n, s->pos, s->vel, s->mass, s->u, s->h);
   if (rc) {
     fprintf(stderr, "  set_particles -> %d: %s\n", rc, disph_ctx_last_error(ctx));
+    return rc;
+  }
+  if (p->scheme == DISPH_SCHEME_GDISPH && p->Z &&
+      (rc = disph_set_field(ctx, DISPH_FIELD_Z, s->n, p->Z))) {
+    fprintf(stderr, "  set_field(z) -> %d: %s\n", rc, disph_ctx_last_error(ctx));
     return rc;
   }
   rc = disph_compute_density(ctx);

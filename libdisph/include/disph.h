@@ -2,8 +2,10 @@
  * disph.h -- the public interface of libdisph, and its manual.
  *
  * libdisph computes smoothed particle hydrodynamics (SPH) forces for gas:
- * standard density-energy SPH (SSPH) and the density-independent SPH (DISPH)
- * of Saitoh & Makino (2013, ApJ 768, 44), each with or without grad-h terms,
+ * standard density-energy SPH (SSPH), the density-independent SPH (DISPH)
+ * of Saitoh & Makino (2013, ApJ 768, 44) and generalised DISPH (GDISPH, the
+ * smoothed y = sum Z W with an evolved Z ~ P^zeta dV; see DISPH_FIELD_Z),
+ * each with or without grad-h terms,
  * with Monaghan (1997) signal-velocity artificial viscosity and an optional
  * Balsara (1995) switch.  A kick-drift-kick leapfrog integrator is included so
  * that a C caller can run a whole simulation.
@@ -30,8 +32,9 @@
  * Neighbours : the smoothing length of particle i solves
  *                  C_D (2 h_i)^D  S_i(h_i) / w_i = N_ngb
  *              with C_D = 2, pi, 4 pi / 3 for D = 1, 2, 3 and the
- *              formulation's weight w: mass m (SSPH, S = rho) or internal
- *              energy U = m u (DISPH, S = q).  For equal masses in SSPH this is
+ *              formulation's weight w: mass m (SSPH, S = rho), internal
+ *              energy U = m u (DISPH, S = q) or Z (GDISPH, S = y).  For equal
+ *              masses in SSPH this is
  *              SWIFT's weighted neighbour number (48 is SWIFT's default).
  * Box        : an axis is open or periodic.  A periodic axis spans
  *              [BOX_MIN, BOX_MAX); every particle must lie inside it and the

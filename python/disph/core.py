@@ -354,7 +354,7 @@ class Context:
 
     Parameters
     ----------
-    scheme : "disph" or "ssph"
+    scheme : "disph", "ssph" or "gdisph" (then also zeta; Z via set_field("z", ...))
     kernel : "cubic", "wendland_c2", "wendland_c4", "wendland_c6"
     dim : 1, 2 or 3
     gradh : bool, grad-h correction terms

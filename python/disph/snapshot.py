@@ -57,6 +57,7 @@ SWIFT_FIELDS = {
     "h": ("DisphSmoothingLengths", (0, 1, 0),
           "libdisph smoothing lengths h (kernel support radius 2h)"),
     "flags": ("Flags", (0, 0, 0), "libdisph particle flags (bit 0: fixed wall particle)"),
+    "z": ("DisphZ", None, "GDISPH's evolved Z = P^zeta dV (units P^zeta L^3)"),
 }
 SWIFT_NAME_TO_FIELD = {v[0]: k for k, v in SWIFT_FIELDS.items()}
 
@@ -121,7 +122,7 @@ def fields_from_context(ctx, include_outputs=True):
     out = ctx.particles()
     if include_outputs:
         for name in ("rho", "p", "q", "cs", "gradh", "nngb", "acc", "dudt", "vsig", "dt",
-                     "balsara", "divv", "curlv"):
+                     "balsara", "divv", "curlv", "z"):
             try:
                 out[name] = ctx.get(name)
             except DisphStateError:
@@ -180,6 +181,8 @@ def write_snapshot(path, fields, *, time, dim, box, periodic, scheme, kernel, pa
             par.attrs["DISPH:%s" % k] = np.bytes_(repr(float(v)))
         hs = f.create_group("HydroScheme")
         hs.attrs["Scheme"] = np.bytes_({"disph": "Density-independent SPH (Saitoh & Makino 2013)",
+                                        "gdisph": "Generalised DISPH, y = P^zeta (Saitoh & "
+                                                  "Makino 2013 sect. 3), Z evolved",
                                         "ssph": "Standard density-energy SPH"}.get(scheme, scheme))
         hs.attrs["Kernel function"] = np.bytes_(kernel)
         hs.attrs["Dimension"] = _attr_array(dim, np.int32)
@@ -206,6 +209,9 @@ def write_snapshot(path, fields, *, time, dim, box, periodic, scheme, kernel, pa
             if name not in SWIFT_FIELDS:
                 raise KeyError("unknown snapshot field %r" % name)
             dname, exps, desc = SWIFT_FIELDS[name]
+            if name == "z":  # P^zeta L^3 = M^zeta L^(3 - zeta) t^(-2 zeta)
+                zeta = float(params.get("zeta", 1.0))
+                exps = (zeta, 3.0 - zeta, -2.0 * zeta)
             arr = np.asarray(data)
             arr = arr.astype(np.int32) if name == "flags" else arr.astype(np.float64, copy=False)
             ds = pt.create_dataset(dname, data=arr)

@@ -49,6 +49,29 @@ def test_round_trip_is_bit_exact(tmp_path):
     assert np.allclose(ctx.get("u"), ctx2.get("u"), rtol=1e-4)
 
 
+def test_gdisph_snapshot_keeps_z_and_restarts(tmp_path):
+    """GDISPH's evolved Z is state: the snapshot stores it (DisphZ, with the
+    unit exponents of P^zeta L^3), reads it back bit-exactly, and a context
+    restarted with it continues the run (without it, Z would be rebuilt from
+    the SSPH volume and the pressures would jump)."""
+    sim = _run_small(tmp_path, scheme="gdisph")
+    ctx = sim.ctx
+    path = sim.write_snapshot(str(tmp_path / "gd.hdf5"))
+    s = snapshot.read_snapshot(path)
+    assert np.array_equal(s["z"], ctx.get("z"))
+    zeta = ctx.get_param("zeta")
+    with h5py.File(path, "r") as f:
+        ds = f["PartType0/DisphZ"]
+        assert ds.attrs["U_M exponent"][0] == pytest.approx(zeta)
+        assert ds.attrs["U_L exponent"][0] == pytest.approx(3 - zeta)
+    ctx2 = disph.Context(scheme=s.scheme, kernel=s.kernel, **{k: v for k, v in s.params.items()
+                                                              if k not in ("scheme", "kernel")})
+    ctx2.set_particles(s["pos"], s["vel"], s["mass"], s["u"], s["h"], flags=s["flags"])
+    ctx2.set_field("z", s["z"])
+    p1, p2 = ctx.density()["p"], ctx2.density()["p"]
+    assert np.allclose(p1, p2, rtol=1e-12)
+
+
 def test_simulation_snapshots_are_at_the_requested_times(tmp_path):
     sim = _run_small(tmp_path)
     paths = snapshot.snapshot_paths(str(tmp_path))

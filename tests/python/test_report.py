@@ -125,9 +125,9 @@ def test_sedov_density_error_falls_at_first_order(quick, scheme, request):
             "(with grad-h 0.81; SSPH 0.72): the quick ladder is too short for this one")))
     if scheme in DISPH_FORMS:
         request.applymarker(pytest.mark.xfail(strict=True, reason=(
-            "DISPH heats the cold gas ahead of the blast (the q of a cold particle is "
-            "dominated by hot neighbours, SPEC section 5.2): at 12^3-20^3 its density "
-            "error does not fall")))
+            "DISPH (zeta = 1) heats the cold gas ahead of the blast (the q of a cold particle "
+            "is dominated by hot neighbours, SPEC section 5.2): at 12^3-20^3 its density "
+            "error does not fall; GDISPH (zeta = 0.1) is the remedy SM13 used")))
     n, e = _ladder(quick["rows"], "sedov", scheme, "rho_mass_l1")
     assert e[-1] < e[0]
     assert report.fit_order(n, e) >= 0.7

@@ -66,6 +66,13 @@ static inline double kick_u(double u, double dudt, double dt, double floor_, lon
   return un;
 }
 
+/* GDISPH's Z over a kick from u_old to u_new of length t: d ln Z = zeta d ln u
+ * (exactly, from the u kick) + (1 - zeta) d ln dV, with d ln dV/dt = dlnv. */
+static inline double kick_z(double z, double u_old, double u_new, double dlnv, double t,
+                            double zeta) {
+  return z * pow(u_new / u_old, zeta) * exp((1.0 - zeta) * dlnv * t);
+}
+
 static double wrap(double x, double lo, double len) {
   if (x >= lo && x < lo + len) return x;
   double y = lo + fmod(x - lo, len);
@@ -151,10 +158,10 @@ DISPH_API int disph_step(disph_ctx *ctx, double dt_max, double *dt_taken) {
     }
     hk[3] = kick_u(ctx->u[k], ctx->dudt[k], hdt, ufl, &clips);
     ctx->u[k] = kick_u(ctx->u[k], ctx->dudt[k], dt, ufl, &clips); /* predicted */
-    if (gd) { /* d ln Z = zeta d ln u + (1 - zeta) d ln dV, the u part exactly */
+    if (gd) {
       const double u0 = bk[NB * (size_t)ctx->order[k] + 6], z0 = ctx->Z[k];
-      hk[4] = z0 * pow(hk[3] / u0, zeta) * exp((1.0 - zeta) * ctx->dlnz[k] * hdt);
-      ctx->Z[k] = z0 * pow(ctx->u[k] / u0, zeta) * exp((1.0 - zeta) * ctx->dlnz[k] * dt);
+      hk[4] = kick_z(z0, u0, hk[3], ctx->dlnz[k], hdt, zeta);
+      ctx->Z[k] = kick_z(z0, u0, ctx->u[k], ctx->dlnz[k], dt, zeta); /* predicted */
     }
   }
   rc = disph_cells_build(ctx);
@@ -168,9 +175,7 @@ DISPH_API int disph_step(disph_ctx *ctx, double dt_max, double *dt_taken) {
       const double *a = ctx->acc + 3 * k;
       for (int d = 0; d < dim; d++) v[d] = vh[NV * i + d] + a[d] * hdt;
       ctx->u[k] = kick_u(vh[NV * i + 3], ctx->dudt[k], hdt, ufl, &clips);
-      if (gd)
-        ctx->Z[k] = vh[NV * i + 4] * pow(ctx->u[k] / vh[NV * i + 3], zeta) *
-                    exp((1.0 - zeta) * ctx->dlnz[k] * hdt);
+      if (gd) ctx->Z[k] = kick_z(vh[NV * i + 4], vh[NV * i + 3], ctx->u[k], ctx->dlnz[k], hdt, zeta);
       if (!isfinite(ctx->u[k]) || (gd && !(ctx->Z[k] > 0 && isfinite(ctx->Z[k]))) || !isfinite(v[0]) || !isfinite(v[1]) || !isfinite(v[2])) {
         rc = disph_ctx_seterr(ctx, DISPH_ERR_NONPHYSICAL,
                               "particle %zu has a non-finite velocity or energy after the step", i);

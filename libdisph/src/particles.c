@@ -134,6 +134,20 @@ DISPH_API int disph_set_particles(disph_ctx *ctx, size_t n, const double *pos, c
   return DISPH_OK;
 }
 
+/* State fields (inputs, kept for every particle, valid without a density
+ * pass): pos .. h and GDISPH's Z; every other field is a computed output. */
+static int is_state_field(int field) { return field <= DISPH_FIELD_H || field == DISPH_FIELD_Z; }
+
+/* The field Q (energy density q) from the stored smoothed sum S: q = S x this.
+ * SSPH S = rho (q = rho u), DISPH S = q, GDISPH S = y (q = P/(g-1) = U y / Z). */
+static double q_per_S(const disph_ctx *ctx, size_t k) {
+  switch (disph_ctx_ipar(ctx, DISPH_PARAM_SCHEME)) {
+  case DISPH_SCHEME_SSPH: return ctx->u[k];
+  case DISPH_SCHEME_GDISPH: return ctx->mass[k] * ctx->u[k] / ctx->Z[k];
+  default: return 1.0;
+  }
+}
+
 static double *field_ptr(const disph_ctx *ctx, int field) {
   switch (field) {
   case DISPH_FIELD_POS: return ctx->pos;
@@ -185,19 +199,15 @@ DISPH_API int disph_set_field(disph_ctx *ctx, int field, size_t n, const double 
                             "dimension or periodicity changed: call disph_set_particles again");
   if ((rc = check_array(ctx, field, data, n, nc, kind, dim, lo, len, per))) return rc;
   double *dst = field_ptr(ctx, field);
-  const int is_input = field <= DISPH_FIELD_H || field == DISPH_FIELD_Z;
+  const int is_input = is_state_field(field);
   for (size_t i = 0; i < n; i++) {
     const size_t k = (size_t)ctx->rank[i];
     if (!is_input && ctx->active[k]) continue; /* active ones are computed */
     for (int c = 0; c < nc; c++) dst[k * nc + c] = (nc == 3 && c >= dim) ? 0.0 : data[i * nc + c];
   }
-  if (field == DISPH_FIELD_Q && disph_ctx_ipar(ctx, DISPH_PARAM_SCHEME) == DISPH_SCHEME_SSPH)
+  if (field == DISPH_FIELD_Q) /* stored as S (GDISPH: set Z first) */
     for (size_t k = 0; k < n; k++)
-      if (!ctx->active[k]) ctx->S[k] /= ctx->u[k];
-  /* GDISPH keeps y = sum Z W; q = P/(g-1) = U y / Z (set Z first) */
-  if (field == DISPH_FIELD_Q && disph_ctx_ipar(ctx, DISPH_PARAM_SCHEME) == DISPH_SCHEME_GDISPH)
-    for (size_t k = 0; k < n; k++)
-      if (!ctx->active[k]) ctx->S[k] *= ctx->Z[k] / (ctx->mass[k] * ctx->u[k]);
+      if (!ctx->active[k]) ctx->S[k] /= q_per_S(ctx, k);
   if (field == DISPH_FIELD_Z) ctx->z_set = 1;
   if (field == DISPH_FIELD_POS) {
     if ((rc = disph_cells_build(ctx))) return rc;
@@ -266,9 +276,9 @@ DISPH_API int disph_get_field(const disph_ctx *ctx_c, int field, size_t n, doubl
     return disph_ctx_seterr(ctx, DISPH_ERR_INVALID_ARG, "field %d cannot be read as double", field);
   const int is_force = field == DISPH_FIELD_ACC || field == DISPH_FIELD_DUDT ||
                        field == DISPH_FIELD_VSIG || field == DISPH_FIELD_DT;
-  const int is_density = field >= DISPH_FIELD_RHO && !is_force && field != DISPH_FIELD_Z;
-  const int gd = disph_ctx_ipar(ctx, DISPH_PARAM_SCHEME) == DISPH_SCHEME_GDISPH;
-  if (field == DISPH_FIELD_Z && !(gd && ctx->z_set))
+  const int is_density = !is_state_field(field) && !is_force;
+  if (field == DISPH_FIELD_Z &&
+      !(disph_ctx_ipar(ctx, DISPH_PARAM_SCHEME) == DISPH_SCHEME_GDISPH && ctx->z_set))
     return disph_ctx_seterr(ctx, DISPH_ERR_STATE,
                             "z is GDISPH's variable: set scheme = gdisph and set z or run a "
                             "density pass first");
@@ -281,16 +291,13 @@ DISPH_API int disph_get_field(const disph_ctx *ctx_c, int field, size_t n, doubl
                             disph_field_name(field));
   const int nc = disph_field_components(field);
   const double *src = field_ptr(ctx, field);
-  const int ssph_q = field == DISPH_FIELD_Q &&
-                     disph_ctx_ipar(ctx, DISPH_PARAM_SCHEME) == DISPH_SCHEME_SSPH;
-  const int gd_q = field == DISPH_FIELD_Q && gd;
-  const int all = field <= DISPH_FIELD_H || field == DISPH_FIELD_Z || ctx->nactive == 0;
+  const int is_q = field == DISPH_FIELD_Q;
+  const int all = is_state_field(field) || ctx->nactive == 0;
   for (size_t k = 0; k < n; k++) {
     if (!all && !ctx->active[k]) continue;
     const size_t i = (size_t)ctx->order[k];
     for (int c = 0; c < nc; c++) out[i * nc + c] = src[k * nc + c];
-    if (ssph_q) out[i] *= ctx->u[k];
-    if (gd_q) out[i] *= ctx->mass[k] * ctx->u[k] / ctx->Z[k];
+    if (is_q) out[i] *= q_per_S(ctx, k);
   }
   disph_ctx_clear_error(ctx);
   return DISPH_OK;

@@ -6,7 +6,8 @@
  *   a periodic box: DISPH_ERR_INVALID_ARG naming index and field, caller
  *   outputs untouched, previous particles kept), call order (DISPH_ERR_STATE),
  *   stale results after a parameter change, unknown fields, set_active errors
- *   and its semantics with read-only ghosts, DISPH_ERR_NOT_CONVERGED naming the
+ *   and its semantics with read-only ghosts (all three schemes; GDISPH ghosts
+ *   given Z), DISPH_ERR_NOT_CONVERGED naming the
  *   particle and leaving the state unchanged, unused vector components ignored
  *   on input and written as 0, set_field vs a fresh set_particles, run stats.
  */
@@ -500,10 +501,12 @@ static void test_active(void) {
   make_set(&s, &p, 13);
   p.balsara = 1;
   const size_t n = s.n;
-  for (int scheme = 0; scheme < 2; scheme++) {
+  for (int scheme = 0; scheme < 3; scheme++) {
     p.scheme = scheme;
     disph_ctx *a = disph_ctx_create();
     CHECK(tu_run(a, &p, &s, 1) == 0, "full run");
+    /* GDISPH: the ghosts need Z (state) before their Q (stored as y = Z q / U) */
+    double *z = scheme == DISPH_SCHEME_GDISPH ? tu_field(a, DISPH_FIELD_Z, n) : NULL;
     enum { ND = 6 };
     const int dens[ND] = {DISPH_FIELD_RHO, DISPH_FIELD_Q, DISPH_FIELD_P, DISPH_FIELD_CS,
                           DISPH_FIELD_GRADH, DISPH_FIELD_BALSARA};
@@ -519,6 +522,8 @@ static void test_active(void) {
     tu_apply_params(b, &p);
     CHECK(disph_set_particles(b, n, s.pos, s.vel, s.mass, s.u, h) == DISPH_OK, "set");
     CHECK(disph_set_active(b, na, idx) == DISPH_OK, "set_active: %s", disph_ctx_last_error(b));
+    if (z) CHECK(disph_set_field(b, DISPH_FIELD_Z, n, z) == DISPH_OK, "set_field(z)");
+    p.Z = z; /* the brute force below uses the same Z */
     for (int k = 0; k < ND; k++)
       CHECK(full[k] && disph_set_field(b, dens[k], n, full[k]) == DISPH_OK,
             "set_field(%s) for ghosts: %s", disph_field_name(dens[k]), disph_ctx_last_error(b));
@@ -559,6 +564,8 @@ static void test_active(void) {
     CHECK(touched == 0, "%s: %zu inactive entries of out were written", disph_scheme_name(scheme),
           touched);
     bf_free(&r);
+    free(z);
+    p.Z = NULL;
     free(is_act);
     free(o_acc);
     free(o_du);

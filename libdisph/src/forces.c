@@ -107,8 +107,9 @@ static int force_list(const disph_cand *b, double x0, double y0, double z0, doub
 /* The pair terms, written once for scalars and SIMD lanes (T, SEL, SQRT,
  * SHAPE, ZERO); r2, dx, dy, dz, vx, vy, vz (v_ij), and the neighbour's
  * i2hj, nrmj, Bj, Dj, csj, rhoj, Fj, mj are in scope; AX .. VS accumulate (DU the
- * hydrodynamic du/dt, DV the viscous heating, DZ without grad-h the hydrodynamic
- * du/dt with grad W(h_i) alone: -(g-1) u div v, GDISPH's volume rate). */
+ * hydrodynamic du/dt, DV the viscous heating, DZ (ZDIV: GDISPH without grad-h)
+ * the hydrodynamic du/dt with grad W(h_i) alone, -(g-1) u div v, GDISPH's volume
+ * rate). */
 #define PAIR_TERMS(T, SEL, SQRT, SHAPE, ZERO, KT, KD, AX, AY, AZ, DU, DV, DZ, VS)                   \
   do {                                                                                        \
     const T r = SQRT(r2), ir = 1.0 / r;                                                       \
@@ -126,7 +127,7 @@ static int force_list(const disph_cand *b, double x0, double y0, double z0, doub
     } else {                                                                                  \
       coef = (AB + Ci * Dj) * gbar;                                                           \
       DU += AB * gbar * vdx;                                                                  \
-      DZ += AB * gi * vdx;                                                                    \
+      if (ZDIV) DZ += AB * gi * vdx;                                                          \
     }                                                                                         \
     const T w = vdx * ir;                                                                     \
     const T wneg = SEL(w < 0.0, w, ZERO);                                                     \
@@ -180,7 +181,7 @@ static int force_list(const disph_cand *b, double x0, double y0, double z0, doub
 #endif
 
 static inline int force_one(const fdata *fd, const disph_cand *b, size_t k, int self, fout *o,
-                            flist *l, const int GRADH, const int AV) {
+                            flist *l, const int GRADH, const int AV, const int ZDIV) {
   const double *xi = fd->pos + 3 * k, *vi = fd->vel + 3 * k, *restrict vel = fd->vel;
   int nreal;
   const int nl = force_list(b, xi[0], xi[1], xi[2], fd->H2[k], self, l, &nreal);
@@ -207,20 +208,23 @@ static inline int force_one(const fdata *fd, const disph_cand *b, size_t k, int 
   o->acc[3 * k + 2] = az[0] + az[1];
   const double duh = du[0] + du[1];
   o->dudt[k] = duh + (dv[0] + dv[1]);
-  if (o->duh) o->duh[k] = GRADH ? duh : dvz[0] + dvz[1];
+  if (o->duh) o->duh[k] = ZDIV ? dvz[0] + dvz[1] : duh;
   o->vsig[k] = vsig[0] > vsig[1] ? vsig[0] : vsig[1];
   return 0;
 }
 
-#define FORCE_VARIANT(name, G, A)                                                             \
+#define FORCE_VARIANT(name, G, A, Z)                                                          \
   static int name(const fdata *f, const disph_cand *b, size_t k, int self, fout *o,         \
                   flist *l) {                                                                 \
-    return force_one(f, b, k, self, o, l, G, A);                                              \
+    return force_one(f, b, k, self, o, l, G, A, Z);                                           \
   }
-FORCE_VARIANT(force_gradh_av, 1, 1)
-FORCE_VARIANT(force_gradh, 1, 0)
-FORCE_VARIANT(force_avg_av, 0, 1)
-FORCE_VARIANT(force_avg, 0, 0)
+FORCE_VARIANT(force_gradh_av, 1, 1, 0)
+FORCE_VARIANT(force_gradh, 1, 0, 0)
+FORCE_VARIANT(force_avg_av, 0, 1, 0)
+FORCE_VARIANT(force_avg, 0, 0, 0)
+/* GDISPH without grad-h also needs div v with grad W(h_i) alone */
+FORCE_VARIANT(force_avg_av_zdiv, 0, 1, 1)
+FORCE_VARIANT(force_avg_zdiv, 0, 0, 1)
 
 int disph_forces_run(disph_ctx *ctx) {
   const size_t n = ctx->n;
@@ -264,7 +268,8 @@ int disph_forces_run(disph_ctx *ctx) {
     sch->force_coeffs(ctx, k, &cf);
   }
   int (*fn)(const fdata *, const disph_cand *, size_t, int, fout *, flist *) =
-      gradh ? (av ? force_gradh_av : force_gradh) : (av ? force_avg_av : force_avg);
+      gradh ? (av ? force_gradh_av : force_gradh)
+            : gd ? (av ? force_avg_av_zdiv : force_avg_zdiv) : (av ? force_avg_av : force_avg);
   const double g[3] = {ctx->param[DISPH_PARAM_EXT_ACC_X], dim > 1 ? ctx->param[DISPH_PARAM_EXT_ACC_Y] : 0,
                        dim > 2 ? ctx->param[DISPH_PARAM_EXT_ACC_Z] : 0};
   const double cfl = ctx->param[DISPH_PARAM_CFL];

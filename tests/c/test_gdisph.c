@@ -11,8 +11,10 @@
  *    Z = ((g-1) m u)^zeta (m / rho_SSPH)^(1-zeta) (checked against an SSPH run).
  * 5. Time evolution (disph_step, 3D perturbed lattice, random velocities):
  *    zeta = 1: Z stays (gamma - 1) m u to 1e-12 over 20 steps;
- *    zeta = 1/gamma, AV off: Z = P^(1/gamma) dV = (g-1)^(1/g) m A^(1/g) is an
- *    adiabatic invariant: over 20 steps Z changes by < 2 % of what u changes
+ *    zeta = 1/gamma, AV off, with and without grad-h: Z = P^(1/gamma) dV =
+ *    (g-1)^(1/g) m A^(1/g) is an adiabatic invariant: over 20 steps Z changes
+ *    by < 2 % (grad-h) or 10 % (without: du/dt then uses the kernel-averaged
+ *    gradient, d ln dV/dt grad W(h_i)) of what u changes
  *    (the volume part of the update cancels the u part; with a wrong sign or
  *    factor it would double it); energy and momentum conserved.
  * 6. Errors: get_field(z) with another scheme is DISPH_ERR_STATE; z <= 0 is
@@ -230,8 +232,9 @@ static void test_initial_z(void) {
 }
 
 static void test_evolution(void) {
-  for (int mode = 0; mode < 2; mode++) { /* 0: zeta = 1; 1: zeta = 1/gamma, no AV */
+  for (int mode = 0; mode < 3; mode++) { /* 0: zeta = 1; 1, 2: zeta = 1/gamma, no AV */
     bf_params p = base_params(3);
+    p.gradh = mode != 2; /* mode 2: the no-grad-h force loops (div v with grad W(h_i)) */
     p.zeta = mode ? 1.0 / p.gamma : 1.0;
     p.alpha = mode ? 0.0 : 1.0;
     const int m = 10;
@@ -279,11 +282,16 @@ static void test_evolution(void) {
                "up to %.1f%%)\n", dev, 100 * (exp(du) - 1));
         CHECK(dev <= 1e-12, "zeta = 1: Z drifted from (g-1) m u by %.2e", dev);
       } else {
-        printf("gdisph zeta = 1/gamma, no AV: max |d ln Z| = %.2e against max |d ln u| = %.2e; "
-               "energy drift %.1e\n", dz, du, fabs(e1 - e0) / e0);
+        printf("gdisph zeta = 1/gamma, no AV, gradh=%d: max |d ln Z| = %.2e against max |d ln u| "
+               "= %.2e; energy drift %.1e\n", p.gradh, dz, du, fabs(e1 - e0) / e0);
         CHECK(du > 1e-3, "the flow did not change u (%.2e): test is void", du);
-        CHECK(dz <= 0.02 * du, "zeta = 1/gamma: Z not adiabatically invariant: %.2e vs %.2e", dz,
-              du);
+        /* with grad-h du/dt and d ln dV/dt use the same grad W(h_i): measured 1e-3 du.
+         * Without, du/dt uses the kernel average and d ln dV/dt grad W(h_i); they
+         * differ where h varies (measured 0.05 du).  A missing or wrong volume part
+         * would leave d ln Z = d ln u / gamma = 0.6 du. */
+        const double lim = p.gradh ? 0.02 : 0.1;
+        CHECK(dz <= lim * du, "zeta = 1/gamma gradh=%d: Z not adiabatically invariant: %.2e vs %.2e",
+              p.gradh, dz, du);
         CHECK(fabs(e1 - e0) <= 1e-3 * e0, "energy drift %.2e", fabs(e1 - e0) / e0);
       }
     }

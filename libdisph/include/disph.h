@@ -82,7 +82,7 @@
 #include <stdint.h>
 
 #define DISPH_VERSION_MAJOR 0
-#define DISPH_VERSION_MINOR 1
+#define DISPH_VERSION_MINOR 2
 #define DISPH_VERSION_PATCH 0
 #define DISPH_VERSION_NUMBER \
   (DISPH_VERSION_MAJOR * 10000 + DISPH_VERSION_MINOR * 100 + DISPH_VERSION_PATCH)
@@ -171,8 +171,10 @@ enum disph_param {
 /*   volume constraint, consistent with the grad-h terms).                    */
 /* NUMBER: the number density n_i = sum_j W(r_ij, h_i), C_D (2h)^D n_i = N_ngb */
 /*   (sphcode / Hopkins 2013 style); keeps the neighbour count bounded where  */
-/*   U jumps by orders of magnitude.  Only with DISPH_PARAM_GRADH = 0 (the     */
-/*   matching grad-h terms are not implemented: DISPH_ERR_UNSUPPORTED).        */
+/*   U jumps by orders of magnitude, and lets h vary smoothly across a        */
+/*   contact discontinuity (the U-weighted h jumps there with u).  With grad-h */
+/*   the correction is the pair factor f_ij = 1 - G_i / w_j of Hopkins (2013)  */
+/*   (DISPH_FIELD_GRADH_G; SPEC 1.6).  Since 0.2; with grad-h since 0.2.       */
 enum disph_h_weight {
   DISPH_H_WEIGHT_SCHEME = 0,
   DISPH_H_WEIGHT_NUMBER = 1
@@ -202,11 +204,16 @@ enum disph_field {
   DISPH_FIELD_DIVV = 16,    /* S out     SPH velocity divergence               */
   DISPH_FIELD_CURLV = 17,   /* S out     |SPH velocity curl|                   */
   DISPH_FIELD_FLAGS = 18,   /* int32 in  bit 0 (DISPH_FLAG_FIXED): wall particle */
-  DISPH_FIELD_Z = 19        /* S in/out  GDISPH's Z = P^zeta dV > 0, evolved by   */
+  DISPH_FIELD_Z = 19,       /* S in/out  GDISPH's Z = P^zeta dV > 0, evolved by   */
                             /*           disph_step; if never set, the first      */
                             /*           density pass makes it from the SSPH      */
                             /*           volume: ((g-1) m u)^zeta (m/rho)^(1-zeta) */
                             /*           Only with DISPH_SCHEME_GDISPH.  Since 0.2 */
+  DISPH_FIELD_GRADH_G = 20  /* S out     G_i of the pair grad-h factor            */
+                            /*           f_ij = 1 - G_i / w_j of a number-density */
+                            /*           h (Hopkins 2013; w the formulation's     */
+                            /*           weight m, U or Z); 0 otherwise, where    */
+                            /*           GRADH holds f_i.  Since 0.2              */
 };
 
 enum disph_flag {
@@ -309,7 +316,7 @@ DISPH_API int disph_set_particles(disph_ctx *ctx, size_t n, const double *pos,
 /** disph_set_field() : overwrite one per-particle double field (n values, or
  *  (n,3) for vectors) for the particles already set.  Accepts POS (rebuilds
  *  the cells), VEL, MASS, U, H, and the density-pass outputs RHO, Q, P, CS,
- *  GRADH, BALSARA for particles outside the active list (read-only ghosts or
+ *  GRADH, GRADH_G, BALSARA for particles outside the active list (read-only ghosts or
  *  inactive particles whose density the caller keeps).  Same checks as
  *  disph_set_particles().  Since 0.1 */
 DISPH_API int disph_set_field(disph_ctx *ctx, int field, size_t n, const double *data);

@@ -89,7 +89,7 @@ void disph_ctx_free_state(disph_ctx *ctx) {
   void *arrays[] = {ctx->px, ctx->py, ctx->pz, ctx->order, ctx->rank, ctx->pos, ctx->vel, ctx->mass, ctx->u,
                     ctx->h, ctx->flags, ctx->active, ctx->S, ctx->rho, ctx->P,
                     ctx->cs, ctx->f, ctx->nngb, ctx->divv, ctx->curlv, ctx->balsara,
-                    ctx->acc, ctx->dudt, ctx->vsig, ctx->dt, ctx->Z, ctx->dlnz};
+                    ctx->acc, ctx->dudt, ctx->vsig, ctx->dt, ctx->Z, ctx->dlnz, ctx->G};
   for (size_t i = 0; i < sizeof arrays / sizeof arrays[0]; i++) free(arrays[i]);
   disph_cells_free(&ctx->tree);
 }
@@ -172,7 +172,7 @@ DISPH_API const char *disph_kernel_name(int kernel) {
 
 static const char *FIELD_NAMES[DISPH_NFIELD] = {
     "pos", "vel", "mass", "u", "h", "acc", "dudt", "rho", "q", "p",
-    "cs", "gradh", "nngb", "vsig", "dt", "balsara", "divv", "curlv", "flags", "z"};
+    "cs", "gradh", "nngb", "vsig", "dt", "balsara", "divv", "curlv", "flags", "z", "gradh_g"};
 
 DISPH_API const char *disph_field_name(int field) {
   return (field >= 0 && field < DISPH_NFIELD) ? FIELD_NAMES[field] : NULL;

@@ -6,7 +6,11 @@
  * constraint).  With s = r / 2h, (2h)^D W = sigma w(s), so
  *     G = C_D sigma X / w_i,    X = sum_j w_j w(s_j),
  *     h dG/dh = C_D sigma Y / w_i,  Y = - sum_j w_j s_j w'(s_j) >= 0,
- * and the grad-h factor is f = (1 + h/(D S) dS/dh)^-1 = D X / Y.
+ * and the grad-h factor is f = (1 + h/(D S) dS/dh)^-1 = D X / Y.  With h
+ * from the number density (DISPH_H_WEIGHT_NUMBER: w = 1 in the constraint)
+ * the formulation's S takes its weights at that h, and the grad-h
+ * correction is the pair factor f_ij = 1 - G_i / w_j (Hopkins 2013; SPEC 1.6)
+ * with G_i = (h/(D n)) dS/dh / (1 + (h/(D n)) dn/dh), kept in ctx->G.
  * G is non-decreasing in h, so a bracket [lo, hi] is kept and Newton steps in
  * log h (exact for uniform density) fall back to bisection when they leave it.
  *
@@ -224,7 +228,7 @@ static void divcurl(const disph_ctx *ctx, const scratch *s, const disph_cand *b,
 }
 
 typedef struct dens_out {
-  double *h, *S, *f, *nngb, *divv, *curlv;
+  double *h, *S, *f, *G, *nngb, *divv, *curlv;
 } dens_out;
 
 static int density_pass(disph_ctx *ctx) {
@@ -252,10 +256,6 @@ static int density_pass(disph_ctx *ctx) {
     if (ctx->periodic[d] && 0.5 * ctx->box_len[d] < hlim) hlim = 0.5 * ctx->box_len[d];
 
   const int hnum = disph_ctx_ipar(ctx, DISPH_PARAM_H_WEIGHT) == DISPH_H_WEIGHT_NUMBER;
-  if (hnum && gradh)
-    return disph_ctx_seterr(ctx, DISPH_ERR_UNSUPPORTED,
-                            "h_weight = number needs gradh = 0: the grad-h terms for a "
-                            "number-density h (Hopkins 2013 f_ij) are not implemented");
   /* wts: weights of the h constraint; sw: of the smoothed sum S (the same
    * unless h comes from the number density). */
   double *wts = malloc(n * sizeof *wts);
@@ -268,12 +268,13 @@ static int density_pass(disph_ctx *ctx) {
   o.h = malloc(n * sizeof(double));
   o.S = malloc(n * sizeof(double));
   o.f = malloc(n * sizeof(double));
+  o.G = malloc(n * sizeof(double));
   o.nngb = malloc(n * sizeof(double));
   o.divv = malloc(n * sizeof(double));
   o.curlv = malloc(n * sizeof(double));
-  if (!wts || !o.h || !o.S || !o.f || !o.nngb || !o.divv || !o.curlv) {
+  if (!wts || !o.h || !o.S || !o.f || !o.G || !o.nngb || !o.divv || !o.curlv) {
     if (sw != wts) free(sw);
-    free(wts), free(o.h), free(o.S), free(o.f), free(o.nngb), free(o.divv),
+    free(wts), free(o.h), free(o.S), free(o.f), free(o.G), free(o.nngb), free(o.divv),
         free(o.curlv);
     return disph_ctx_seterr(ctx, DISPH_ERR_NOMEM, "out of memory in the density pass");
   }
@@ -300,7 +301,7 @@ static int density_pass(disph_ctx *ctx) {
         /* what this pass does not compute keeps its value (written here,
          * in parallel, rather than copied up front) */
         if (!ctx->active[k]) {
-          o.h[k] = ctx->h[k], o.S[k] = ctx->S[k], o.f[k] = ctx->f[k];
+          o.h[k] = ctx->h[k], o.S[k] = ctx->S[k], o.f[k] = ctx->f[k], o.G[k] = ctx->G[k];
           o.nngb[k] = ctx->nngb[k];
         }
         if (!ctx->active[k] || !balsara) o.divv[k] = ctx->divv[k], o.curlv[k] = ctx->curlv[k];
@@ -422,20 +423,27 @@ static int density_pass(disph_ctx *ctx) {
         const double i2h = 0.5 / h;
         double norm = kd.sigma;
         for (int d = 0; d < dim; d++) norm *= i2h;
+        double G = 0.0;
         if (hnum) { /* S with the formulation's weights at the solved h */
-          double xs = 0;
+          double xs = 0, ys = 0;
           for (int m = 0; m < s.nlp; m++) {
             const double wj = m < s.nl ? sw[cur->j[s.ix[m]]] : 0.0;
+            const double q = s.r[m] * i2h;
             double ws, dws;
-            disph_kernel_shape(ktype, dim, s.r[m] * i2h, &ws, &dws);
+            disph_kernel_shape(ktype, dim, q, &ws, &dws);
             xs += wj * ws;
+            ys -= wj * q * dws;
             s.w[m] = wj; /* for div v and curl v below */
           }
+          /* Hopkins (2013): with n = sum W fixing h and S = sum w W,
+           * G = (h/(D n)) dS/dh / (1 + (h/(D n)) dn/dh) = (Ys - D Xs) / Y */
+          if (gradh) G = (ys - (double)dim * xs) / Y;
           X = xs;
         }
         o.h[k] = h;
         o.S[k] = norm * X;
-        o.f[k] = gradh ? (double)dim * X / Y : 1.0;
+        o.f[k] = gradh && !hnum ? (double)dim * X / Y : 1.0;
+        o.G[k] = G;
         o.nngb[k] = cnt;
         if (balsara) {
           double dc[4];
@@ -463,11 +471,12 @@ static int density_pass(disph_ctx *ctx) {
   if (sw != wts) free(sw);
   free(wts);
   if (bad_code != DISPH_OK) {
-    free(o.h), free(o.S), free(o.f), free(o.nngb), free(o.divv), free(o.curlv);
+    free(o.h), free(o.S), free(o.f), free(o.G), free(o.nngb), free(o.divv), free(o.curlv);
     return disph_ctx_seterr(ctx, bad_code, "%s", bad_msg);
   }
-  free(ctx->h), free(ctx->S), free(ctx->f), free(ctx->nngb), free(ctx->divv), free(ctx->curlv);
-  ctx->h = o.h, ctx->S = o.S, ctx->f = o.f, ctx->nngb = o.nngb, ctx->divv = o.divv,
+  free(ctx->h), free(ctx->S), free(ctx->f), free(ctx->G), free(ctx->nngb), free(ctx->divv),
+      free(ctx->curlv);
+  ctx->h = o.h, ctx->S = o.S, ctx->f = o.f, ctx->G = o.G, ctx->nngb = o.nngb, ctx->divv = o.divv,
   ctx->curlv = o.curlv;
   const int nt = DISPH_PAR_THREADS(ctx, n);
   (void)nt; /* unused without OpenMP */

@@ -29,7 +29,7 @@ static inline int disph_omp_nthreads(void) { return 1; }
 #define DISPH_PAR_THREADS(ctx, n) ((n) >= DISPH_PAR_MIN ? DISPH_NTHREADS(ctx) : 1)
 
 #define DISPH_NPARAM 31      /* parameter ids are 1 .. DISPH_NPARAM - 1 */
-#define DISPH_NFIELD 20      /* field ids are 0 .. DISPH_NFIELD - 1     */
+#define DISPH_NFIELD 21      /* field ids are 0 .. DISPH_NFIELD - 1     */
 #define DISPH_ERRLEN 256
 
 /* Linked-cell hierarchy: particles sorted along a Morton curve, cells split
@@ -79,6 +79,7 @@ struct disph_ctx {
   /* density-pass results */
   double *S;    /* the smoothed sum: rho (SSPH) or q (DISPH) */
   double *rho, *P, *cs, *f, *nngb, *divv, *curlv, *balsara;
+  double *G; /* pair grad-h term of a number-density h (f_ij = 1 - G_i / w_j), else 0 */
   /* force-pass results */
   double *acc, *dudt, *vsig, *dt;
 
@@ -201,6 +202,7 @@ int disph_forces_run(disph_ctx *ctx);
 typedef struct disph_coeffs {
   /* a_i = - sum_j (A_i B_j gi + C_i D_j gj),  du_i/dt = A_i sum_j B_j v_ij.gi */
   double *A, *B, *C, *D;
+  double *E; /* C / B, for the pair grad-h factor of a number-density h */
 } disph_coeffs;
 typedef struct disph_scheme_def {
   const char *name;

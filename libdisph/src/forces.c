@@ -5,7 +5,11 @@
  *   a_i     = - sum_j (A_i B_j + C_i D_j) gbar_ij                          (no grad-h)
  *   du_i/dt =   A_i sum_j B_j v_ij . grad_i W(h_i)   (or . gbar_ij)
  * with m_i C_i D_j = m_j A_j B_i, which makes pair forces antisymmetric and
- * the energy equation its exact partner.  Artificial viscosity (Monaghan
+ * the energy equation its exact partner.  With grad-h and a number-density h
+ * the factor is per pair, f_ij = 1 - G_i / B_j (Hopkins 2013, B = the
+ * weight), and the pair term becomes
+ *   A_i (B_j - G_i) grad_i W(h_i) + D_j (C_i - E_i G_j) grad_i W(h_j),  E = C / B,
+ * which keeps both properties (f then stays out of A and D).  Artificial viscosity (Monaghan
  * 1997, signal-velocity form, SPEC 3.2) with the kernel-averaged gradient
  * gbar = (grad W(h_i) + grad W(h_j)) / 2:
  *   w = v_ij . e_ij < 0:  Pi_ij = -(alpha/2) Fbar (c_i + c_j - beta w) w / rhobar
@@ -26,7 +30,7 @@
  * eight neighbours shares a cache line in each). */
 typedef struct fdata {
   const double *pos, *vel, *H2, *i2h, *nrm; /* 1/(2h), sigma/(2h)^(D+1): dW/dr = nrm w'(r i2h) */
-  const double *A, *B, *C, *D, *cs, *rho, *F, *mass;
+  const double *A, *B, *C, *D, *E, *G, *cs, *rho, *F, *mass;
   int ktype, dim;
   double alpha, beta;
 } fdata;
@@ -106,7 +110,8 @@ static int force_list(const disph_cand *b, double x0, double y0, double z0, doub
 
 /* The pair terms, written once for scalars and SIMD lanes (T, SEL, SQRT,
  * SHAPE, ZERO); r2, dx, dy, dz, vx, vy, vz (v_ij), and the neighbour's
- * i2hj, nrmj, Bj, Dj, csj, rhoj, Fj, mj are in scope; AX .. VS accumulate (DU the
+ * i2hj, nrmj, Bj, Dj, Gj, csj, rhoj, Fj, mj are in scope (GRADH: 1 the
+ * formulation's h, 2 a number-density h with the pair factor); AX .. VS accumulate (DU the
  * hydrodynamic du/dt, DV the viscous heating, DZ (ZDIV: GDISPH without grad-h)
  * the hydrodynamic du/dt with grad W(h_i) alone, -(g-1) u div v, GDISPH's volume
  * rate). */
@@ -121,7 +126,11 @@ static int force_list(const disph_cand *b, double x0, double y0, double z0, doub
     const T AB = Ai * Bj;                                                                     \
     const T gbar = 0.5 * (gi + gj);                                                           \
     T coef;                                                                                   \
-    if (GRADH) {                                                                              \
+    if (GRADH == 2) {                                                                         \
+      const T ABf = Ai * (Bj - Gi);                                                           \
+      coef = ABf * gi + Dj * (Ci - Ei * Gj) * gj;                                             \
+      DU += ABf * gi * vdx;                                                                   \
+    } else if (GRADH) {                                                                       \
       coef = AB * gi + Ci * Dj * gj;                                                          \
       DU += AB * gi * vdx;                                                                    \
     } else {                                                                                  \
@@ -161,6 +170,7 @@ static int force_list(const disph_cand *b, double x0, double y0, double z0, doub
     const disph_v2d vz = vzi - (disph_v2d){vel[3 * j0 + 2], vel[3 * j1 + 2]};                 \
     const disph_v2d i2hj = G2(i2h), nrmj = G2(nrm), Bj = G2(B), Dj = G2(D), csj = G2(cs);     \
     const disph_v2d rhoj = G2(rho), Fj = G2(F), mj = G2(mass);                                \
+    const disph_v2d Gj = GRADH == 2 ? G2(G) : zero;                                           \
     PAIR_TERMS(disph_v2d, DISPH_SEL2, disph_v2_sqrt, disph_kernel_shape2, zero, KT, KD, ax,   \
                ay, az, du, dv, dvz, vsig);                                                     \
   }
@@ -175,6 +185,7 @@ static int force_list(const disph_cand *b, double x0, double y0, double z0, doub
       const double vx = vxi - vel[3 * j], vy = vyi - vel[3 * j + 1], vz = vzi - vel[3 * j + 2]; \
       const double i2hj = fd->i2h[j], nrmj = fd->nrm[j], Bj = fd->B[j], Dj = fd->D[j];        \
       const double csj = fd->cs[j], rhoj = fd->rho[j], Fj = fd->F[j], mj = fd->mass[j];       \
+      const double Gj = GRADH == 2 ? fd->G[j] : 0.0;                                          \
       PAIR_TERMS(double, DISPH_SEL1, SQRT1, disph_kernel_shape, 0.0, KT, KD, ax[q], ay[q],    \
                  az[q], du[q], dv[q], dvz[q], vsig[q]);                                        \
     }
@@ -191,6 +202,7 @@ static inline int force_one(const fdata *fd, const disph_cand *b, size_t k, int 
   const double xs = xi[0], ys = xi[1], zs = xi[2], vxi = vi[0], vyi = vi[1], vzi = vi[2];
   const double i2hi = fd->i2h[k], nrmi = fd->nrm[k];
   const double Ai = fd->A[k], Ci = fd->C[k], ci = fd->cs[k], rhoi = fd->rho[k], Fi = fd->F[k];
+  const double Ei = GRADH == 2 ? fd->E[k] : 0.0, Gi = GRADH == 2 ? fd->G[k] : 0.0;
   const double half_alpha = 0.5 * fd->alpha, beta = fd->beta;
 #ifdef DISPH_SIMD
   const disph_v2d zero = DISPH_V2_SET1(0.0);
@@ -220,6 +232,9 @@ static inline int force_one(const fdata *fd, const disph_cand *b, size_t k, int 
   }
 FORCE_VARIANT(force_gradh_av, 1, 1, 0)
 FORCE_VARIANT(force_gradh, 1, 0, 0)
+/* grad-h with a number-density h: the pair factor f_ij = 1 - G_i / B_j */
+FORCE_VARIANT(force_gradhn_av, 2, 1, 0)
+FORCE_VARIANT(force_gradhn, 2, 0, 0)
 FORCE_VARIANT(force_avg_av, 0, 1, 0)
 FORCE_VARIANT(force_avg, 0, 0, 0)
 /* GDISPH without grad-h also needs div v with grad W(h_i) alone */
@@ -238,7 +253,8 @@ int disph_forces_run(disph_ctx *ctx) {
   fd.beta = ctx->param[DISPH_PARAM_AV_BETA];
   const int gradh = disph_ctx_ipar(ctx, DISPH_PARAM_GRADH);
   const int av = fd.alpha > 0;
-  double *buf = malloc(7 * n * sizeof(double));
+  const int gradhn = gradh && disph_ctx_ipar(ctx, DISPH_PARAM_H_WEIGHT) == DISPH_H_WEIGHT_NUMBER;
+  double *buf = malloc(8 * n * sizeof(double));
   fout o;
   o.acc = malloc(3 * n * sizeof(double));
   o.dudt = malloc(n * sizeof(double));
@@ -251,9 +267,9 @@ int disph_forces_run(disph_ctx *ctx) {
     return disph_ctx_seterr(ctx, DISPH_ERR_NOMEM, "out of memory in the force pass");
   }
   double *H2 = buf, *i2h = buf + 5 * n, *nrm = buf + 6 * n;
-  disph_coeffs cf = {buf + n, buf + 2 * n, buf + 3 * n, buf + 4 * n};
+  disph_coeffs cf = {buf + n, buf + 2 * n, buf + 3 * n, buf + 4 * n, buf + 7 * n};
   fd.pos = ctx->pos, fd.vel = ctx->vel, fd.H2 = H2, fd.i2h = i2h, fd.nrm = nrm;
-  fd.A = cf.A, fd.B = cf.B, fd.C = cf.C, fd.D = cf.D;
+  fd.A = cf.A, fd.B = cf.B, fd.C = cf.C, fd.D = cf.D, fd.E = cf.E, fd.G = ctx->G;
   fd.cs = ctx->cs, fd.rho = ctx->rho, fd.F = ctx->balsara, fd.mass = ctx->mass;
   const int nt = DISPH_PAR_THREADS(ctx, n);
   (void)nt; /* unused without OpenMP */
@@ -266,9 +282,11 @@ int disph_forces_run(disph_ctx *ctx) {
     i2h[k] = ih;
     nrm[k] = nr;
     sch->force_coeffs(ctx, k, &cf);
+    cf.E[k] = cf.C[k] / cf.B[k];
   }
   int (*fn)(const fdata *, const disph_cand *, size_t, int, fout *, flist *) =
-      gradh ? (av ? force_gradh_av : force_gradh)
+      gradhn  ? (av ? force_gradhn_av : force_gradhn)
+      : gradh ? (av ? force_gradh_av : force_gradh)
             : gd ? (av ? force_avg_av_zdiv : force_avg_zdiv) : (av ? force_avg_av : force_avg);
   const double g[3] = {ctx->param[DISPH_PARAM_EXT_ACC_X], dim > 1 ? ctx->param[DISPH_PARAM_EXT_ACC_Y] : 0,
                        dim > 2 ? ctx->param[DISPH_PARAM_EXT_ACC_Z] : 0};

@@ -64,7 +64,8 @@ static int field_kind(int field) {
   case DISPH_FIELD_CS:
   case DISPH_FIELD_GRADH:
   case DISPH_FIELD_Z: return 1;
-  case DISPH_FIELD_BALSARA: return 0;
+  case DISPH_FIELD_BALSARA:
+  case DISPH_FIELD_GRADH_G: return 0;
   default: return -1;
   }
 }
@@ -94,7 +95,7 @@ DISPH_API int disph_set_particles(disph_ctx *ctx, size_t n, const double *pos, c
   for (int d = 0; d < 3; d++) tmp.box_lo[d] = lo[d], tmp.box_len[d] = len[d], tmp.periodic[d] = per[d];
   double **s1[] = {&tmp.mass, &tmp.u, &tmp.h, &tmp.S, &tmp.rho, &tmp.P, &tmp.cs, &tmp.f,
                    &tmp.nngb, &tmp.divv, &tmp.curlv, &tmp.balsara, &tmp.dudt, &tmp.vsig, &tmp.dt,
-                   &tmp.Z, &tmp.dlnz};
+                   &tmp.Z, &tmp.dlnz, &tmp.G};
   double **s3[] = {&tmp.pos, &tmp.vel, &tmp.acc};
   int fail = 0;
   for (size_t i = 0; i < sizeof s1 / sizeof s1[0]; i++) fail |= !(*s1[i] = calloc(n, sizeof(double)));
@@ -169,6 +170,7 @@ static double *field_ptr(const disph_ctx *ctx, int field) {
   case DISPH_FIELD_DIVV: return ctx->divv;
   case DISPH_FIELD_CURLV: return ctx->curlv;
   case DISPH_FIELD_Z: return ctx->Z;
+  case DISPH_FIELD_GRADH_G: return ctx->G;
   default: return NULL;
   }
 }

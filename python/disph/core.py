@@ -79,7 +79,7 @@ KERNEL_ALIASES = {"cubic_spline": "cubic", "m4": "cubic", "c2": "wendland_c2", "
 FLAG_FIXED = int(lib.DISPH_FLAG_FIXED)
 
 # Fields the density pass produces (returned by Context.density()).
-DENSITY_FIELDS = ("h", "rho", "q", "p", "cs", "gradh", "nngb", "balsara", "divv", "curlv")
+DENSITY_FIELDS = ("h", "rho", "q", "p", "cs", "gradh", "gradh_g", "nngb", "balsara", "divv", "curlv")
 # Fields given to disph_set_particles (readable back with Context.get()).
 INPUT_FIELDS = ("pos", "vel", "mass", "u", "h")
 _POSITIVE = {"mass", "u", "h"}

@@ -31,6 +31,7 @@ typedef struct bf_params {
   double ext_acc[3];
   double zeta;                    /* GDISPH zeta (bf uses it only via Z) */
   const double *Z;                /* GDISPH: Z per particle (caller order); NULL otherwise */
+  int h_weight;                   /* DISPH_PARAM_H_WEIGHT for the library (bf: scheme's own) */
 } bf_params;
 
 /* Per-particle reference results (arrays of n, vectors n*3). */

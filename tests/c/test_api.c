@@ -115,7 +115,7 @@ static void test_static(void) {
   CHECK(disph_kernel_name(4) == NULL && disph_kernel_name(-1) == NULL, "unknown kernel name");
   CHECK(disph_field_name(DISPH_FIELD_ACC) && !strcmp(disph_field_name(DISPH_FIELD_ACC), "acc"),
         "field acc name");
-  for (int f = 0; f <= DISPH_FIELD_Z; f++) {
+  for (int f = 0; f <= DISPH_FIELD_GRADH_G; f++) {
     const char *nm = disph_field_name(f);
     CHECK(nm && strlen(nm) > 0, "field %d unnamed", f);
     for (int g = 0; g < f; g++)
@@ -125,9 +125,9 @@ static void test_static(void) {
     CHECK(disph_field_components(f) == want, "field %d components %d", f,
           disph_field_components(f));
   }
-  CHECK(disph_field_name(DISPH_FIELD_Z + 1) == NULL && disph_field_name(-1) == NULL,
+  CHECK(disph_field_name(DISPH_FIELD_GRADH_G + 1) == NULL && disph_field_name(-1) == NULL,
         "unknown field name");
-  CHECK(disph_field_components(DISPH_FIELD_Z + 1) == 0 && disph_field_components(-1) == 0,
+  CHECK(disph_field_components(DISPH_FIELD_GRADH_G + 1) == 0 && disph_field_components(-1) == 0,
         "unknown field components");
   CHECK(disph_ctx_last_error(NULL) != NULL, "last_error(NULL) is NULL");
 }
@@ -427,7 +427,7 @@ static void test_state(void) {
         disph_ctx_last_error(ctx));
   CHECK(disph_get_field(ctx, DISPH_FIELD_ACC, n, buf) == DISPH_OK, "acc after forces");
   /* unknown / unreadable fields, wrong n, NULL out */
-  const int badf[] = {-1, DISPH_FIELD_Z + 1, 99, 1000};
+  const int badf[] = {-1, DISPH_FIELD_GRADH_G + 1, 99, 1000};
   for (size_t k = 0; k < sizeof badf / sizeof badf[0]; k++) {
     fill_sentinel(buf, 3 * n);
     CHECK(disph_get_field(ctx, badf[k], n, buf) != DISPH_OK && all_sentinel(buf, 3 * n),
@@ -501,15 +501,19 @@ static void test_active(void) {
   make_set(&s, &p, 13);
   p.balsara = 1;
   const size_t n = s.n;
-  for (int scheme = 0; scheme < 3; scheme++) {
+  for (int run = 0; run < 6; run++) {
+    const int scheme = run % 3;
     p.scheme = scheme;
+    /* the last three: h from the number density, the pair grad-h term G of the
+     * ghosts given like their other density outputs */
+    p.h_weight = run < 3 ? DISPH_H_WEIGHT_SCHEME : DISPH_H_WEIGHT_NUMBER;
     disph_ctx *a = disph_ctx_create();
     CHECK(tu_run(a, &p, &s, 1) == 0, "full run");
     /* GDISPH: the ghosts need Z (state) before their Q (stored as y = Z q / U) */
     double *z = scheme == DISPH_SCHEME_GDISPH ? tu_field(a, DISPH_FIELD_Z, n) : NULL;
-    enum { ND = 6 };
+    enum { ND = 7 };
     const int dens[ND] = {DISPH_FIELD_RHO, DISPH_FIELD_Q, DISPH_FIELD_P, DISPH_FIELD_CS,
-                          DISPH_FIELD_GRADH, DISPH_FIELD_BALSARA};
+                          DISPH_FIELD_GRADH, DISPH_FIELD_GRADH_G, DISPH_FIELD_BALSARA};
     double *full[ND], *h = tu_field(a, DISPH_FIELD_H, n);
     for (int k = 0; k < ND; k++) full[k] = tu_field(a, dens[k], n);
     double *acc = tu_field(a, DISPH_FIELD_ACC, n), *dudt = tu_field(a, DISPH_FIELD_DUDT, n);
@@ -555,9 +559,10 @@ static void test_active(void) {
       ed = fmax(ed, fabs(o_du[i] - dudt[i]) / r.dudt_scale[i]);
       er = fmax(er, fabs(o_rho[i] / full[0][i] - 1));
     }
-    printf("active list %s: %zu of %zu active, vs full run: acc %.1e dudt %.1e rho %.1e, "
+    printf("active list %s%s: %zu of %zu active, vs full run: acc %.1e dudt %.1e rho %.1e, "
            "inactive outputs written: %zu\n",
-           disph_scheme_name(scheme), na, n, ea, ed, er, touched);
+           disph_scheme_name(scheme), p.h_weight ? " (number-density h)" : "", na, n, ea, ed, er,
+           touched);
     CHECK(ea <= 1e-10 && ed <= 1e-10 && er <= 1e-10,
           "%s: active-list results differ from the full run: acc %.2e dudt %.2e rho %.2e",
           disph_scheme_name(scheme), ea, ed, er);

@@ -93,6 +93,7 @@ int tu_apply_params(disph_ctx *ctx, const bf_params *p) {
       {DISPH_PARAM_AV_BALSARA, p->balsara},
       {DISPH_PARAM_CFL, p->cfl},
       {DISPH_PARAM_ZETA, p->zeta},
+      {DISPH_PARAM_H_WEIGHT, p->h_weight},
       {DISPH_PARAM_BOX_MIN_X, p->box_min[0]},
       {DISPH_PARAM_BOX_MIN_Y, p->box_min[1]},
       {DISPH_PARAM_BOX_MIN_Z, p->box_min[2]},

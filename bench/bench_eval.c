@@ -2,6 +2,8 @@
  * density, forces) of DISPH with grad-h and Balsara viscosity on a perturbed
  * lattice in a 3D periodic unit box, cubic spline, N_ngb = 48 (SWIFT's default
  * eta = 1.2348 gives 48 by the same weighted definition), on 1 and 2 threads.
+ * h from the number density (the default, DISPH_H_WEIGHT_NUMBER) and, as
+ * case "..._hscheme", from the U-weighted constraint.
  * Prints one machine-readable line per case:
  *   BENCH name=<case> n=<N> threads=<T> us_per_particle=<us> ngb=<mean neighbours>
  * Usage: bench_eval [max_side]   (default 128; sides 32, 64, 128). */
@@ -61,8 +63,10 @@ int main(int argc, char **argv) {
           u[p] = 1.0 + 0.1 * urand(&seed);
           h[p] = h0;
         }
-    for (int threads = 1; threads <= 2; threads++) {
+    for (int run = 0; run < 4; run++) {
+      const int threads = 1 + run % 2, hw = run / 2 ? DISPH_H_WEIGHT_SCHEME : DISPH_H_WEIGHT_NUMBER;
       disph_ctx *ctx = disph_ctx_create();
+      CHECK(disph_ctx_set_param(ctx, DISPH_PARAM_H_WEIGHT, hw));
       CHECK(disph_ctx_set_param(ctx, DISPH_PARAM_DIM, 3));
       CHECK(disph_ctx_set_param(ctx, DISPH_PARAM_SCHEME, DISPH_SCHEME_DISPH));
       CHECK(disph_ctx_set_param(ctx, DISPH_PARAM_GRADH, 1));
@@ -84,8 +88,9 @@ int main(int argc, char **argv) {
       CHECK(disph_get_field(ctx, DISPH_FIELD_NNGB, n, nngb));
       double s = 0;
       for (size_t i = 0; i < n; i++) s += nngb[i];
-      printf("BENCH name=disph_gradh_balsara_cubic n=%zu threads=%d us_per_particle=%.3f ngb=%.2f\n",
-             n, threads, 1e6 * best / n, s / n);
+      printf("BENCH name=disph_gradh_balsara_cubic%s n=%zu threads=%d us_per_particle=%.3f "
+             "ngb=%.2f\n",
+             hw == DISPH_H_WEIGHT_SCHEME ? "_hscheme" : "", n, threads, 1e6 * best / n, s / n);
       fflush(stdout);
       disph_ctx_free(ctx);
     }

@@ -162,19 +162,23 @@ enum disph_param {
   DISPH_PARAM_EXT_ACC_Z = 26,
   DISPH_PARAM_C_ENERGY = 27,    /* dt <= C_ENERGY u / |du/dt| (du/dt < 0) def 0.3 */
   DISPH_PARAM_U_FLOOR = 28,     /* u floor in the integrator, 0 = none  default 0 */
-  DISPH_PARAM_H_WEIGHT = 29,    /* enum disph_h_weight: what h is solved from  default 0 */
+  DISPH_PARAM_H_WEIGHT = 29,    /* enum disph_h_weight: what h is solved from  default 1 (0 before 0.2) */
   DISPH_PARAM_ZETA = 30         /* GDISPH zeta, (0, 1]; setting it re-initialises Z  default 0.1 */
 };
 
 /* ---- Smoothing-length constraint (DISPH_PARAM_H_WEIGHT) ----------------- */
-/* SCHEME: the formulation's own weight w (SSPH m, DISPH U = m u; the seeds'  */
-/*   volume constraint, consistent with the grad-h terms).                    */
-/* NUMBER: the number density n_i = sum_j W(r_ij, h_i), C_D (2h)^D n_i = N_ngb */
-/*   (sphcode / Hopkins 2013 style); keeps the neighbour count bounded where  */
-/*   U jumps by orders of magnitude, and lets h vary smoothly across a        */
-/*   contact discontinuity (the U-weighted h jumps there with u).  With grad-h */
-/*   the correction is the pair factor f_ij = 1 - G_i / w_j of Hopkins (2013)  */
-/*   (DISPH_FIELD_GRADH_G; SPEC 1.6).  Since 0.2; with grad-h since 0.2.       */
+/* NUMBER (the default since 0.2): the number density n_i = sum_j W(r_ij,   */
+/*   h_i), C_D (2h)^D n_i = N_ngb (sphcode / Hopkins 2013 style).  h varies   */
+/*   smoothly across a contact discontinuity and the neighbour count stays    */
+/*   bounded where U jumps by orders of magnitude.  With grad-h the           */
+/*   correction is the pair factor f_ij = 1 - G_i / w_j (Hopkins 2013, SPEC   */
+/*   1.6; DISPH_FIELD_GRADH_G).  For equal masses SSPH's h and f are those of  */
+/*   SCHEME.                                                                   */
+/* SCHEME (the default before 0.2): the formulation's own weight w (SSPH m,   */
+/*   DISPH U = m u, GDISPH Z; the seeds' volume constraint).  For DISPH it     */
+/*   makes h jump with u at a contact (by 2x in 2D at a 4:1 contrast); the     */
+/*   hydrostatic square then mixes at the interface (Wendland C2, grad-h,     */
+/*   n = 48: shape error 0.39 at t = 8, against 0.05 with NUMBER).            */
 enum disph_h_weight {
   DISPH_H_WEIGHT_SCHEME = 0,
   DISPH_H_WEIGHT_NUMBER = 1

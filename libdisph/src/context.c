@@ -45,7 +45,7 @@ static const param_def PARAMS[DISPH_NPARAM] = {
     {"ext_acc_z", 0, -1e300, 1e300, 0},
     {"c_energy", 0.3, 1e-6, 10, 0},
     {"u_floor", 0, 0, 1e300, 0},
-    {"h_weight", DISPH_H_WEIGHT_SCHEME, 0, 1, 1},
+    {"h_weight", DISPH_H_WEIGHT_NUMBER, 0, 1, 1},
     {"zeta", 0.1, 1e-3, 1, 0},
 };
 

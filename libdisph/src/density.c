@@ -425,16 +425,10 @@ static int density_pass(disph_ctx *ctx) {
         for (int d = 0; d < dim; d++) norm *= i2h;
         double G = 0.0;
         if (hnum) { /* S with the formulation's weights at the solved h */
-          double xs = 0, ys = 0;
-          for (int m = 0; m < s.nlp; m++) {
-            const double wj = m < s.nl ? sw[cur->j[s.ix[m]]] : 0.0;
-            const double q = s.r[m] * i2h;
-            double ws, dws;
-            disph_kernel_shape(ktype, dim, q, &ws, &dws);
-            xs += wj * ws;
-            ys -= wj * q * dws;
-            s.w[m] = wj; /* for div v and curl v below */
-          }
+          double xs, ys;
+          int cs;
+          for (int m = 0; m < s.nl; m++) s.w[m] = sw[cur->j[s.ix[m]]]; /* padding keeps 0 */
+          sums(&s, ktype, dim, h, &xs, &ys, &cs); /* also for div v and curl v below */
           /* Hopkins (2013): with n = sum W fixing h and S = sum w W,
            * G = (h/(D n)) dS/dh / (1 + (h/(D n)) dn/dh) = (Ys - D Xs) / Y */
           if (gradh) G = (ys - (double)dim * xs) / Y;

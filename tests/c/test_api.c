@@ -139,7 +139,7 @@ static void test_params(void) {
   static const double doc_def[31] = {
       0,   3, DISPH_SCHEME_DISPH, 1, DISPH_KERNEL_CUBIC, 0,   5.0 / 3.0, 1, 3, 0,
       1e-6, 100, 0.3, 0.25, 0,   0,   0, 0, 1, 1,
-      1,   0, 0, 0, 0, 0, 0, 0.3, 0, DISPH_H_WEIGHT_SCHEME, 0.1};
+      1,   0, 0, 0, 0, 0, 0, 0.3, 0, DISPH_H_WEIGHT_NUMBER, 0.1};
   disph_ctx *ctx = disph_ctx_create();
   CHECK(ctx != NULL, "ctx_create");
   if (!ctx) return;

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import disph
-from disph import analysis, scenes
+from disph import analysis, report, scenes
 
 WALL = {}
 
@@ -141,8 +141,15 @@ def test_glass_is_uniform_and_periodic():
 # Shape measures of the dense particles (analysis.square_shape):
 # squareness = hull area / bounding box (1 square, 0.785 disc) and
 # corner_ratio = diagonal / axis outer radius (1.414 square, 1 disc).
-# Measured at t = 2: SSPH 0.82 / 1.04 (rounded into a disc by surface
-# tension), DISPH 0.92 / 1.29.
+# shape_l1 (disph.report.square_errors): area of the symmetric difference
+# between the square and the region the dense particles' colour field covers,
+# over the square's area (0 square, 0.18 a disc of the same area); unlike the
+# hull it sees dense particles mixed out of the square.
+# Measured at t = 2 (default number-density h): SSPH 0.82 / 1.04 / 0.176
+# (rounded into a disc by surface tension), DISPH 0.988 / 1.36 / 0.041.  With
+# DISPH's U-weighted h (h_weight = scheme, the default before 0.2) the edge
+# mixes: 0.92 / 1.29 / 0.275, max |v| 0.22 c_in -- each DISPH bound below
+# fails for it.
 
 SQ_N, SQ_T = 32, 2.0
 
@@ -166,6 +173,9 @@ def square_runs():
         _run(ctx, SQ_T, every=0.25, callback=cb)
         WALL["square_%s" % scheme] = time.perf_counter() - t0
         shape = analysis.square_shape(ctx.get("pos")[lo:hi])
+        ctx.compute_density()
+        state = {k: ctx.get(k) for k in ("pos", "vel", "u", "h", "rho", "p")}
+        shape["shape_l1"] = report.square_errors(sc, state)[0]["shape_l1"]
         out[scheme] = dict(shape=shape, vmax=max(vmax), vrms=max(vrms), e0=e0, e1=_energy(ctx),
                            stats=ctx.stats(), c_in=sc.metadata["sound_speed_in"])
     return out
@@ -175,12 +185,13 @@ def test_square_disph_keeps_the_square(square_runs):
     r = square_runs["disph"]
     print("\nsquare DISPH: %s vmax/c_in %.3f vrms/c_in %.3f" % (
         r["shape"], r["vmax"] / r["c_in"], r["vrms"] / r["c_in"]))
-    assert r["shape"]["squareness"] > 0.90
-    assert r["shape"]["corner_ratio"] > 1.20
+    assert r["shape"]["squareness"] > 0.95
+    assert r["shape"]["corner_ratio"] > 1.30
+    assert r["shape"]["shape_l1"] < 0.10
     # quasi-static: the lattice-mismatch noise at the interface stays small
-    # (measured max |v| 0.22 c_in, rms 0.05 c_in)
-    assert r["vmax"] < 0.35 * r["c_in"]
-    assert r["vrms"] < 0.08 * r["c_in"]
+    # (measured max |v| 0.056 c_in, rms 0.013 c_in)
+    assert r["vmax"] < 0.12 * r["c_in"]
+    assert r["vrms"] < 0.03 * r["c_in"]
 
 
 def test_square_ssph_rounds_off(square_runs):
@@ -188,6 +199,7 @@ def test_square_ssph_rounds_off(square_runs):
     print("\nsquare SSPH: %s" % r["shape"])
     assert r["shape"]["squareness"] < 0.87
     assert r["shape"]["corner_ratio"] < 1.15
+    assert r["shape"]["shape_l1"] > 0.12
     assert r["shape"]["corner_ratio"] < d["shape"]["corner_ratio"] - 0.1
 
 

@@ -58,7 +58,7 @@ from .core import (
 from .scenes import Scene, SCENES, get_scene
 from .simulation import Simulation
 
-__version__ = "0.1.0"
+__version__ = "0.2.0"
 
 __all__ = [
     "Context", "Simulation", "Scene", "SCENES", "get_scene",

@@ -1071,6 +1071,14 @@ def cheapest_sentences(problem, records, forms, error_name):
     return s
 
 
+def _h_weight_text():
+    """What the library's default h constraint is (DISPH_PARAM_H_WEIGHT)."""
+    from .core import param_default
+
+    return ("the number density (DISPH_H_WEIGHT_NUMBER)" if int(param_default("h_weight")) == 1
+            else "each formulation's own weight (DISPH_H_WEIGHT_SCHEME)")
+
+
 def _overrides_text(problems):
     items = []
     for p in problems:
@@ -1162,8 +1170,9 @@ def write_report_md(path, records, problems, forms, orders, meta, plot_paths):
         "Formulations (CSV column `scheme`): %s -- every scheme of the loaded library, "
         "without and with grad-h terms; all other parameters are the library defaults "
         "(artificial viscosity alpha = 1, beta = 3, no Balsara switch, CFL 0.3, the kernel's "
-        "default neighbour number)%s.\n" % (", ".join("`%s`" % f.label for f in forms),
-                                             _overrides_text(problems)))
+        "default neighbour number, h from %s)%s.\n" % (
+            ", ".join("`%s`" % f.label for f in forms), _h_weight_text(),
+            _overrides_text(problems)))
     L.append(
         "**Timing.** `wall_s` is the whole run (context creation, every step, samples, a final "
         "density pass) measured with `time.perf_counter`; `lib_s` is the time spent inside "

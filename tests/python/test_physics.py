@@ -252,9 +252,12 @@ def test_kh_disph_grows_near_linear_theory(kh_runs):
 
 
 @pytest.mark.xfail(strict=True, reason=(
-    "open: in our runs SSPH's seeded KH mode grows as fast as DISPH's (2.78 vs 2.23 at contrast 2); "
-    "DISPH's interfaces break into particle-scale mixing instead of rolling up. Tracked in the "
-    "issue note; strict, so this test fails the suite once the behaviour changes."))
+    "open: SSPH's seeded KH mode grows as fast as DISPH's (2.78 vs 2.33 here).  At n = 128, "
+    "seed 0.1, Wendland C2 + Balsara both roll up into billows (mode amplitude at t = 1.5: "
+    "SSPH 0.18, DISPH 0.20); only the cubic spline without grad-h shows SSPH's fingers "
+    "against DISPH's billows (0.056 vs 0.097), and the amplitudes move by ~20% with the "
+    "step sequence alone. Tracked in the issue note; strict, so this fails the suite once "
+    "the behaviour changes."))
 def test_kh_ssph_grows_slower(kh_runs):
     s, d = kh_runs["ssph"], kh_runs["disph"]
     print("\nKH growth SSPH %.3f DISPH %.3f" % (s["rate"], d["rate"]))

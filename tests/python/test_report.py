@@ -121,8 +121,8 @@ def test_sedov_density_error_falls_at_first_order(quick, scheme, request):
     the mass went)."""
     if scheme == "gdisph":
         request.applymarker(pytest.mark.xfail(strict=True, reason=(
-            "GDISPH (zeta = 0.1) without grad-h: 0.247, 0.245, 0.188 at 12^3-20^3, order 0.51 "
-            "(with grad-h 0.81; SSPH 0.72): the quick ladder is too short for this one")))
+            "GDISPH (zeta = 0.1) without grad-h: 0.243, 0.229, 0.182 at 12^3-20^3, order 0.55 "
+            "(with grad-h 0.74; SSPH 0.70): the quick ladder is too short for this one")))
     if scheme in DISPH_FORMS:
         request.applymarker(pytest.mark.xfail(strict=True, reason=(
             "DISPH (zeta = 1) heats the cold gas ahead of the blast (the q of a cold particle "

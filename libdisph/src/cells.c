@@ -288,8 +288,8 @@ int disph_cells_build(disph_ctx *ctx) {
    * as it was; then one parallel loop gathers them all. */
   const int keep = ctx->nactive > 0;
   double **d1[] = {&ctx->mass, &ctx->u, &ctx->h, &ctx->Z, &ctx->S, &ctx->rho, &ctx->P,
-                   &ctx->cs, &ctx->f, &ctx->nngb, &ctx->divv, &ctx->curlv, &ctx->balsara,
-                   &ctx->dudt, &ctx->vsig, &ctx->dt, &ctx->dlnz};
+                   &ctx->cs, &ctx->f, &ctx->G, &ctx->nngb, &ctx->divv, &ctx->curlv,
+                   &ctx->balsara, &ctx->dudt, &ctx->vsig, &ctx->dt, &ctx->dlnz};
   double **d3[] = {&ctx->pos, &ctx->vel, &ctx->acc};
   enum { N1 = sizeof d1 / sizeof d1[0], N3 = sizeof d3 / sizeof d3[0] };
   const int n1 = keep ? N1 : 4, n3 = keep ? N3 : 2; /* state: mass, u, h, Z; pos, vel */

@@ -524,13 +524,21 @@ static void test_active(void) {
     for (size_t i = 0; i < n; i += 3) idx[na++] = (i * 7) % n; /* unsorted on purpose */
     disph_ctx *b = disph_ctx_create();
     tu_apply_params(b, &p);
-    CHECK(disph_set_particles(b, n, s.pos, s.vel, s.mass, s.u, h) == DISPH_OK, "set");
+    /* set the particles at shifted positions first and move them to the real
+     * ones after the ghosts' fields: the cell rebuild re-sorts the particles,
+     * and every kept density output must follow them */
+    double *shifted = malloc(3 * n * sizeof *shifted);
+    for (size_t i = 0; i < 3 * n; i++) shifted[i] = fmod(s.pos[i] + 0.37, 1.0);
+    CHECK(disph_set_particles(b, n, shifted, s.vel, s.mass, s.u, h) == DISPH_OK, "set");
+    free(shifted);
     CHECK(disph_set_active(b, na, idx) == DISPH_OK, "set_active: %s", disph_ctx_last_error(b));
     if (z) CHECK(disph_set_field(b, DISPH_FIELD_Z, n, z) == DISPH_OK, "set_field(z)");
     p.Z = z; /* the brute force below uses the same Z */
     for (int k = 0; k < ND; k++)
       CHECK(full[k] && disph_set_field(b, dens[k], n, full[k]) == DISPH_OK,
             "set_field(%s) for ghosts: %s", disph_field_name(dens[k]), disph_ctx_last_error(b));
+    CHECK(disph_set_field(b, DISPH_FIELD_POS, n, s.pos) == DISPH_OK, "set_field(pos): %s",
+          disph_ctx_last_error(b));
     CHECK(disph_compute_density(b) == DISPH_OK, "active density: %s", disph_ctx_last_error(b));
     CHECK(disph_compute_forces(b) == DISPH_OK, "active forces: %s", disph_ctx_last_error(b));
     double *o_acc = malloc(3 * n * sizeof *o_acc), *o_du = malloc(n * sizeof *o_du),

@@ -107,25 +107,26 @@ DISPH_API int disph_step(disph_ctx *ctx, double dt_max, double *dt_taken) {
   double dt = dt_max;
   size_t kmin = n; /* the particle that sets dt, and by which criterion */
   int why = 0;
-  static const char *const WHY[5] = {"dt_max", "Courant CFL 2h/vsig", "acceleration C_FORCE sqrt(2h/|a|)",
-                                     "energy C_ENERGY u/|du/dt|", "GDISPH volume C_ENERGY/|dlnV/dt|"};
+  static const char *const WHY[4] = {"Courant CFL 2h/vsig", "acceleration C_FORCE sqrt(2h/|a|)",
+                                     "energy C_ENERGY u/|du/dt|",
+                                     "GDISPH volume C_ENERGY/|dlnV/dt|"};
   for (size_t k = 0; k < n; k++) {
     if (ctx->flags[k] & DISPH_FLAG_FIXED) continue;
     double d = ctx->dt[k];
-    int w = 1;
+    int w = 0;
     const double *a = ctx->acc + 3 * k;
     const double amag = sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]);
     if (amag > 0) {
       const double da = cf * sqrt(2.0 * ctx->h[k] / amag);
-      if (da < d) d = da, w = 2;
+      if (da < d) d = da, w = 1;
     }
     if (ctx->dudt[k] < 0) {
       const double de = ce * ctx->u[k] / -ctx->dudt[k];
-      if (de < d) d = de, w = 3;
+      if (de < d) d = de, w = 2;
     }
     if (gd && ctx->dlnz[k] != 0) { /* the volume part of Z: at most a factor e^C_ENERGY */
       const double dz = ce / ((1.0 - zeta) * fabs(ctx->dlnz[k]) + 1e-300);
-      if (dz < d) d = dz, w = 4;
+      if (dz < d) d = dz, w = 3;
     }
     if (d < dt || !(d == d)) dt = d, kmin = k, why = w;
   }

@@ -282,7 +282,7 @@ int disph_forces_run(disph_ctx *ctx) {
     i2h[k] = ih;
     nrm[k] = nr;
     sch->force_coeffs(ctx, k, &cf);
-    cf.E[k] = cf.C[k] / cf.B[k];
+    if (gradhn) cf.E[k] = cf.C[k] / cf.B[k];
   }
   int (*fn)(const fdata *, const disph_cand *, size_t, int, fout *, flist *) =
       gradhn  ? (av ? force_gradhn_av : force_gradhn)

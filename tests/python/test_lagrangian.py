@@ -68,8 +68,6 @@ def test_forces_are_the_gradient_of_the_volumes(scheme, h_weight, dim):
     ctx = _ctx(scheme, dim, hw, pos, vel, mass, u, h)
     acc, dudt = ctx.forces()
     P = ctx.get("p")
-    if scheme == "gdisph":  # keep Z (the weights) fixed while positions move
-        ctx.set_field("z", ctx.get("z"))
     n = pos.shape[0]
     eps = 1e-6 / SIDE[dim]
     force_fd = np.zeros((n, 3))

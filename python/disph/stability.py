@@ -7,9 +7,11 @@ without grad-h terms; in full mode also the ``*_gradh`` variants) and must
 either complete -- no NaN, u > 0, with its energy and momentum drift and,
 where an exact answer exists, its error against it -- or stop with the
 library's error naming the particle and the cause.  A run the library stops
-is retried with the settings that might save it (a viscosity switch, grad-h
-terms, zeta < 1, the time-step limiter), so the report can say what a
-formulation needs to survive.  Written to DIR (default ``stability``):
+is retried with each setting that might save it (grad-h terms, the Cullen &
+Dehnen viscosity switch, zeta = 0.5 < 1 for DISPH), so the report can say
+what a formulation needs to survive; Sedov runs with individual time steps
+with and without the limiter.  ``--markdown-only`` re-writes STABILITY.md
+from an earlier run's stability.json.  Written to DIR (default ``stability``):
 
 * ``stability.csv`` -- one row per run, the columns of :data:`COLUMNS`;
 * ``stability_<family>.png`` -- one figure per case family (profiles against

@@ -1522,7 +1522,7 @@ PROBLEMS["kh_mcnally"] = Problem(
     name="kh_mcnally", title="Kelvin-Helmholtz, smooth (McNally et al. 2012), 2D",
     error_names=("m_error",),
     error_labels={"m_error": "max relative M(t) error, 0.5 <= t <= 1.5"},
-    ladder_full=(32, 64, 128, 256), ladder_quick=(32, 48),
+    ladder_full=(32, 64, 128), ladder_quick=(32, 48),
     build=lambda n, q: _scenes.kh_mcnally(n=n),
     t_end=lambda sc, q: sc.t_end,
     measure=_kh_mcnally_measure, resolution=lambda sc: int(sc.metadata["n"]),

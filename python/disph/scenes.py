@@ -606,7 +606,7 @@ KH_MCNALLY_DEFAULTS = dict(scheme="disph", kernel="wendland_c6", params={"ngb": 
 #: their metadata['defaults']): the same as kh_mcnally's.  With the library's
 #: defaults (cubic spline, 20 neighbours, constant alpha = 1) the seeded mode
 #: of kh decays (amplitude x0.15 by t = 1.5 at n = 32); with these it grows
-#: x11.7 (SSPH x8.2).  See report/kh_sph/README.md.
+#: x11.3 (SSPH x8.4).  See report/kh_sph/README.md.
 KH_DEFAULTS = dict(scheme="disph", kernel="wendland_c6", params={"ngb": 100, "av_balsara": 1})
 
 
@@ -658,13 +658,14 @@ def kh_mcnally(n=128, t_end=1.5, masses="lattice", output_dt=0.1):
 
     Chosen defaults (metadata['defaults'], KH_MCNALLY_DEFAULTS; also
     Scene.defaults where the Scene class has that field): DISPH, the
-    Wendland C4 kernel with 80 neighbours, alpha = 1 with the Balsara switch
-    (av_balsara = 1).  Measured (report/kh_sph/README.md): the max relative
-    M(t) error over 0.5 <= t <= 1.5 is 0.19 at n = 64 and 0.11 at n = 128
-    with these, against 0.65-0.99 for the cubic spline or Wendland C2 at
-    their default neighbour numbers with any viscosity setting (the lattice
-    in shear gets noisy with few neighbours and M does not grow) and 0.18 for
-    SSPH with the same kernel and switch at n = 128."""
+    Wendland C6 kernel with 100 neighbours, alpha = 1 with the Balsara
+    switch (av_balsara = 1).  Measured (report/kh_sph/README.md): the max
+    relative M(t) error over 0.5 <= t <= 1.5 is 0.18, 0.083, 0.050 at
+    n = 64, 128, 256 with these; Wendland C4 with 80 neighbours 0.19, 0.11,
+    0.079; SSPH with the same kernel and switch 0.38 (n = 64), 0.17 (128);
+    the cubic spline or Wendland C2 at their default neighbour numbers, with
+    any viscosity setting, 0.6-0.99 at n = 64 and 128 (the lattice in shear
+    gets noisy with few neighbours and M hardly grows)."""
     from . import mcnally
 
     n = int(n)

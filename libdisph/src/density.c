@@ -627,6 +627,10 @@ static int density_run(disph_ctx *ctx) {
  * tests/fuzz: DISPH_EOS with m = 2.4e-308, rho underflowing to 0). */
 int disph_density_run(disph_ctx *ctx) {
   const size_t n = ctx->n;
+  /* the pass writes its outputs in place: until it succeeds none of them is
+   * valid (tests/fuzz: a failed pass after a stalled step left div v = inf
+   * readable with DISPH_OK); the callers set the flags again on success */
+  ctx->have_density = ctx->have_forces = 0;
   double *h0 = disph_malloc(n * sizeof *h0);
   if (!h0) return disph_ctx_seterr(ctx, DISPH_ERR_NOMEM, "out of memory in the density pass");
   memcpy(h0, ctx->h, n * sizeof *h0);

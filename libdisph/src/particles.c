@@ -335,11 +335,13 @@ DISPH_API int disph_get_field(const disph_ctx *ctx_c, int field, size_t n, doubl
                             "z is the evolved weight of gdisph (Z) and disph_eos (Y): set that "
                             "scheme and set z or run a density pass first");
   if (is_force && !ctx->have_forces)
-    return disph_ctx_seterr(ctx, DISPH_ERR_STATE, "%s is not computed: call disph_compute_forces",
+    return disph_ctx_seterr(ctx, DISPH_ERR_STATE, "%s is not computed for the current state (none yet, "
+                            "or the last pass failed): call disph_compute_forces",
                             disph_field_name(field));
   if (is_density && !ctx->have_density)
     return disph_ctx_seterr(ctx, DISPH_ERR_STATE,
-                            "%s is not computed: call disph_compute_density",
+                            "%s is not computed for the current state (none yet, "
+                            "or the last pass failed): call disph_compute_density",
                             disph_field_name(field));
   const int nc = disph_field_components(field);
   const double *src = field_ptr(ctx, field);

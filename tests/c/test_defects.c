@@ -52,6 +52,11 @@
  *    EXT_ACC_X = 1e200): dt = C_FORCE sqrt(2h/|a|) ~ 1e-101 (before: |a|^2
  *    overflowed, dt = 0 and DISPH_ERR_NONPHYSICAL "time step 0 is not
  *    positive").
+ * 17. A density pass that fails (here: out of memory at each of its
+ *    allocations) leaves none of its outputs readable: get_field(rho, divv)
+ *    and compute_forces are DISPH_ERR_STATE until a pass succeeds (before:
+ *    the outputs of an earlier pass stayed flagged valid, so the fuzzer read
+ *    div v = inf with DISPH_OK after a stalled step and a failed pass).
  */
 #include <float.h>
 #include <math.h>
@@ -430,6 +435,50 @@ static void test_density_failure_keeps_h(void) {
   disph_ctx_free(c);
 }
 
+/* 17: a density pass that fails leaves none of its outputs readable (before:
+ * the values of the failed pass, div v = inf among them in the fuzzer's
+ * input tests/fuzz/corpus/regress-divv-inf, came back with DISPH_OK because
+ * the results of an earlier pass were still flagged valid) */
+static void test_failed_density_invalidates(void) {
+  double pos[3 * N], vel[3 * N], m[N], u[N], h[N], rho0[N], rho1[N];
+  lattice(pos, vel, m, u, h, 0.0);
+  /* the reference: two passes, the second from the h the first solved (a
+   * failed pass restores h, so the retry below starts from there too) */
+  disph_ctx *c = make(DISPH_SCHEME_DISPH);
+  disph_set_particles(c, N, pos, vel, m, u, h);
+  disph_compute_density(c);
+  CHECK(disph_compute_density(c) == DISPH_OK, "density: %s", disph_ctx_last_error(c));
+  disph_get_field(c, DISPH_FIELD_RHO, N, rho0);
+  disph_ctx_free(c);
+  int failures = 0;
+  for (int k = 0; k < 50; k++) {
+    c = make(DISPH_SCHEME_DISPH);
+    disph_set_particles(c, N, pos, vel, m, u, h);
+    disph_compute_density(c);
+    disph_test_alloc_fail_after(k, 0);
+    const int rc = disph_compute_density(c);
+    disph_test_alloc_fail_after(-1, 0);
+    if (rc == DISPH_OK) {
+      disph_ctx_free(c);
+      break;
+    }
+    failures++;
+    const int r2 = disph_get_field(c, DISPH_FIELD_RHO, N, rho1);
+    CHECK(r2 == DISPH_ERR_STATE, "allocation %d failed the pass, get_field(rho) gave %d", k, r2);
+    const int r3 = disph_get_field(c, DISPH_FIELD_DIVV, N, rho1);
+    CHECK(r3 == DISPH_ERR_STATE && strstr(disph_ctx_last_error(c), "failed"),
+          "allocation %d: get_field(divv) gave %d (%s)", k, r3, disph_ctx_last_error(c));
+    CHECK(disph_compute_forces(c) == DISPH_ERR_STATE, "forces after a failed density pass");
+    CHECK(disph_compute_density(c) == DISPH_OK, "density again: %s", disph_ctx_last_error(c));
+    disph_get_field(c, DISPH_FIELD_RHO, N, rho1);
+    CHECK(memcmp(rho0, rho1, sizeof rho0) == 0, "allocation %d: rho differs after the retry", k);
+    disph_ctx_free(c);
+  }
+  CHECK(failures >= 2, "the density pass allocates %d times", failures);
+  printf("failed density pass (each of its %d allocations): outputs unreadable, retry exact\n",
+         failures);
+}
+
 /* 16 */
 static void test_huge_acceleration(void) {
   double pos[3 * N], vel[3 * N], m[N], u[N], h[N];
@@ -461,5 +510,6 @@ int main(void) {
   test_eos_eval_overflow();
   test_density_failure_keeps_h();
   test_huge_acceleration();
+  test_failed_density_invalidates();
   return TEST_SUMMARY("test_defects");
 }

@@ -33,7 +33,8 @@ from disph import cli, stability
 from disph.exact import RiemannSolver
 
 SUBSET = "toro1,scale_sod_*,coincident_1d,stream_wall_m100"
-SCALE_CASES = ("scale_sod_1e-30", "scale_sod_150", "scale_sod_2^-100", "scale_sod_2^7")
+SCALE_CASES = ("scale_sod_1e-30", "scale_sod_150", "scale_sod_2^-100", "scale_sod_2^7",
+               "scale_sod_1+2^-52")
 TORO1_BOUND = {"ssph": 1.2 * 0.01283, "disph": 1.2 * 0.01329}
 
 
@@ -117,6 +118,27 @@ def test_power_of_two_density_scales_are_bitwise(quick):
         for scheme in ("ssph", "disph"):
             (r,) = _rows(quick, case, scheme)
             assert float(r["error"]) == 0.0, (case, scheme, r["error"])
+
+
+def test_square_scale_differences_are_rounding_not_scale(tmp_path):
+    # In the hydrostatic square the scaled runs differ from scale 1 by up to a
+    # few 1e-11 (in v, which is round-off noise there).  The control moves the
+    # masses by one rounding step at scale 1: if the scaled runs' difference
+    # came from the scale (a constant with units hidden somewhere) it would
+    # stand far above the control's; rounding amplified by the flow gives the
+    # same order for both.
+    out = str(tmp_path)
+    rc = cli.main(["stability", "--quick", "--out", out, "--no-plots", "--forms",
+                   "disph,gdisph", "--cases", "scale_square_1e-30,scale_square_150,"
+                   "scale_square_1+2^-52"])
+    assert rc == 0
+    rows = stability.read_csv(os.path.join(out, "stability.csv"))
+    err = {(r["case"], r["scheme"]): float(r["error"]) for r in rows}
+    for scheme in ("disph", "gdisph"):
+        ctrl = err[("scale_square_1+2^-52", scheme)]
+        assert 0 < ctrl < 1e-9, (scheme, ctrl)
+        for case in ("scale_square_1e-30", "scale_square_150"):
+            assert err[(case, scheme)] < 10 * ctrl, (case, scheme, err[(case, scheme)], ctrl)
 
 
 def test_degenerate_input_stops_with_the_particle(quick):

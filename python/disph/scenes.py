@@ -1,4 +1,5 @@
-"""Test set-ups (SPEC section 4) as :class:`Scene` objects.
+"""The standard test problems as :class:`Scene` objects (each set-up is described
+in its function's docstring; ``python -m disph scenes`` lists them all).
 
 Every scene function takes a resolution ``n`` and scheme-independent physical
 arguments and returns particles plus the parameters the problem needs; the
@@ -365,7 +366,7 @@ def hydrostatic_square(n=64, rho_in=4.0, rho_out=1.0, pressure=2.5, gamma=5.0 / 
 def kelvin_helmholtz(n=128, contrast=2.0, amplitude=0.025, velocity=0.5, pressure=2.5,
                      gamma=5.0 / 3.0, t_end=3.0, sigma=0.05 / np.sqrt(2.0), wavelength=0.5,
                      shear_width=0.0):
-    """2D Kelvin-Helmholtz (SPEC 4.1(c)): periodic unit box, a band
+    """2D Kelvin-Helmholtz (Saitoh & Makino 2013, sec. 4.3): periodic unit box, a band
     |y - 0.5| < 0.25 of density rho2 = contrast moving at +velocity in gas of
     density rho1 = 1 moving at -velocity, P = 2.5, gamma = 5/3.  Seed
     (Springel 2010): v_y = amplitude sin(2 pi x / wavelength)

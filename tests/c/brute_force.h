@@ -1,10 +1,10 @@
 /* brute_force.h -- an O(N^2) reference implementation of libdisph's sums.
  *
  * Independent of the library: it uses only disph_kernel_eval() (kernel.h) and
- * the definitions of the brief / SPEC sections 1.1-1.3, 1.5, 3.2:
+ * the definitions written out in docs/equations.md:
  *   w_j = m_j (SSPH), U_j = m_j u_j (DISPH) or Z_j (GDISPH);  S_i = sum_j w_j W(r_ij, h_i)
  *   SSPH : rho = S, P = (g-1) rho u, q = rho u;  DISPH: q = S, P = (g-1) q, rho = q/u
- *   GDISPH (SPEC 1.4): dV = Z/S, rho = m/dV, P = (g-1) m u/dV, q = P/(g-1); the force
+ *   GDISPH: dV = Z/S, rho = m/dV, P = (g-1) m u/dV, q = P/(g-1); the force
  *   coefficients in their definitional form A = Z P f/(m S^2), B = Z, C = Z/m, D = Z P f/S^2
  *   f_i = 1 / (1 + h_i/(D S_i) dS_i/dh_i) with grad-h, else 1
  *   a_i = - sum_j (A_i B_j gi + C_i D_j gj)      (grad-h; gbar for both without)

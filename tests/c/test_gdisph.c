@@ -1,4 +1,4 @@
-/* test_gdisph.c -- generalised DISPH (DISPH_SCHEME_GDISPH, SPEC 1.4, Z evolved):
+/* test_gdisph.c -- generalised DISPH (DISPH_SCHEME_GDISPH, Z evolved; docs/equations.md):
  * 1. Library vs the O(N^2) brute force (which uses the definitional force
  *    coefficients Z P f / (m y^2), not the library's simplified ones), given
  *    random Z, 2D and 3D, grad-h on/off, AV and Balsara on/off: every density

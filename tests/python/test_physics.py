@@ -212,7 +212,7 @@ def test_square_conservation(square_runs, scheme):
 
 
 # ----------------------------------------------------- Kelvin-Helmholtz ----
-# Contrast 2 (SPEC 4.1(c)), n = 64 (6143 particles), seed amplitude 0.025,
+# Contrast 2 (Saitoh & Makino 2013, sec. 4.3), n = 64 (6143 particles), seed amplitude 0.025,
 # Wendland C2 kernel and the Balsara switch (constant alpha = 1 AV without a
 # switch damps the shear layer so that neither scheme grows at this
 # resolution).  Mode amplitude: McNally et al. (2012).  Linear theory of the

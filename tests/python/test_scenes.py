@@ -1,4 +1,4 @@
-"""Scenes build what SPEC section 4 describes and run with the library;
+"""Scenes build the set-ups their docstrings describe and run with the library;
 Simulation and the command line write what they promise."""
 import csv
 import os

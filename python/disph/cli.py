@@ -42,6 +42,10 @@ def build_parser():
     sc.add_argument("--measure", action="store_true",
                     help="run every scene with its defaults (1 thread) and record particle count, "
                     "steps and wall time in scene_costs.json (takes minutes)")
+    sc.add_argument("--budget", type=float, default=None, metavar="S",
+                    help="with --measure: stop a run after S seconds and record the cost "
+                    "projected to t_end from the part measured")
+    sc.add_argument("names", nargs="*", help="with --measure: only these scenes")
 
     r = sub.add_parser("run", help="run a scene, writing snapshots and conserved.csv")
     r.add_argument("scene", nargs="?", default=None)
@@ -106,7 +110,8 @@ def run_configuration(scene, scheme=None, kernel=None, param=()):
     d = getattr(scene, "defaults", None) or scene.metadata.get("defaults") or {}
     params = dict(d.get("params", {}))
     params.update(dict(param))
-    return scheme or d.get("scheme", "disph"), kernel or d.get("kernel", "cubic"), params
+    default = d.get("scheme", scene.metadata.get("default_scheme", "disph"))
+    return scheme or default, kernel or d.get("kernel", "cubic"), params
 
 
 def _terminate_as_interrupt(signum, frame):  # SIGTERM ends a run like Ctrl-C
@@ -129,15 +134,17 @@ def main(argv=None):
         from .scenes import describe
 
         if args.measure:
-            scene_costs.measure(progress=print)
+            scene_costs.measure(names=args.names or None, progress=print,
+                                budget_s=args.budget)
         costs = scene_costs.load()
         for name, doc in describe():
             c = costs.get(name)
-            cost = ("%d particles, %d steps, %.1f s on 1 thread (measured %s)" % (
-                c["n"], c["steps"], c["wall_s"], c["date"]) if c else "cost not measured")
-            print("%s\n%s\n%s\n" % (name, textwrap.fill(doc, 96, initial_indent="    ",
-                                                        subsequent_indent="    "),
-                                       "    [" + cost + "]"))
+            setup = scene_costs.setup_line(name)
+            cost = ("measured at these defaults: " + scene_costs.describe_cost(c)
+                    if c and c.get("setup") == setup else "cost not measured")
+            print("%s\n%s\n%s\n%s\n" % (name, textwrap.fill(doc, 96, initial_indent="    ",
+                                                            subsequent_indent="    "),
+                                         "    " + setup, "    [" + cost + "]"))
         return 0
     if args.command == "plot":
         from .plotting import plot_directory
@@ -196,8 +203,6 @@ def main(argv=None):
             if args.ics is None:  # the scene's defaults, then the user's choices
                 scheme, kernel, params = run_configuration(scene, args.scheme, args.kernel,
                                                            args.param)
-                if not getattr(scene, "defaults", None) and "default_scheme" in scene.metadata:
-                    scheme = args.scheme or scene.metadata["default_scheme"]
             else:
                 scheme, kernel = args.scheme or scheme, args.kernel or kernel
                 params = dict(args.param)

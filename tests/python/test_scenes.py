@@ -196,3 +196,31 @@ def test_cli_warns_for_disph_on_a_point_explosion(tmp_path):
     r = _cli("run", "sedov", "--n", "8", "--t-end", "0.001", "--out", str(tmp_path / "b"),
              "--no-progress")  # the scene's default: gdisph, no warning
     assert r.returncode == 0 and "warning" not in r.stderr and "gdisph" in r.stdout
+
+
+def test_scene_listing_shows_what_run_uses_and_the_measured_cost(tmp_path, capsys):
+    from disph import scene_costs
+    from disph.cli import run_configuration
+
+    # run's defaults, one rule for every path: a materials scene runs disph_eos
+    sc = scenes.get_scene("contact_eos", n=8)
+    assert run_configuration(sc)[0] == "disph_eos"
+    assert run_configuration(scenes.get_scene("sedov", n=8))[0] == "gdisph"
+    path = str(tmp_path / "costs.json")
+    out = scene_costs.measure(names=["sod1d"], path=path)
+    c = out["sod1d"]
+    sod = scenes.get_scene("sod1d")
+    assert c["n"] == sod.n and c["steps"] > 10 and c["wall_s"] > 0
+    assert c["setup"] == scene_costs.setup_line("sod1d")
+    assert "%d particles" % sod.n in c["setup"] and "disph, cubic kernel" in c["setup"]
+    assert scene_costs.load(path)["sod1d"] == c
+
+
+def test_scene_cost_projected_when_over_budget(tmp_path):
+    from disph import scene_costs
+
+    path = str(tmp_path / "costs.json")
+    c = scene_costs.measure(names=["sod3d"], path=path, budget_s=0.5)["sod3d"]
+    assert c["projected"] and 0 < c["t_reached"] < scenes.get_scene("sod3d").t_end
+    assert c["projected_s"] > c["wall_s"] >= 0.5
+    assert "projected from %d steps" % c["steps"] in scene_costs.describe_cost(c)

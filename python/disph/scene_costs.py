@@ -67,7 +67,8 @@ def measure(names=None, path=PATH, progress=None, budget_s=None):
             done = False
         wall = time.perf_counter() - t0
         e = {"n": int(scene.n), "steps": int(sim.steps), "wall_s": round(wall, 2),
-             "date": datetime.date.today().isoformat(), "setup": setup_line(name, scene)}
+             "date": datetime.date.today().isoformat(), "setup": setup_line(name, scene),
+             "load": round(os.getloadavg()[0], 1) if hasattr(os, "getloadavg") else None}
         if not done:
             e.update(projected=True, t_reached=float(sim.time),
                      projected_s=round(wall * scene.t_end / sim.time, 1))
@@ -82,7 +83,8 @@ def measure(names=None, path=PATH, progress=None, budget_s=None):
 
 def describe_cost(c):
     """The cost entry as one phrase."""
+    when = c["date"] + ("" if c.get("load") is None else ", load average %g" % c["load"])
     if c.get("projected"):
         return ("about %.0f s on 1 thread, projected from %d steps to t = %.3g in %.1f s (%s)"
-                % (c["projected_s"], c["steps"], c["t_reached"], c["wall_s"], c["date"]))
-    return "%d steps, %.1f s on 1 thread (%s)" % (c["steps"], c["wall_s"], c["date"])
+                % (c["projected_s"], c["steps"], c["t_reached"], c["wall_s"], when))
+    return "%d steps, %.1f s on 1 thread (%s)" % (c["steps"], c["wall_s"], when)

@@ -133,8 +133,11 @@ def density_maps_2d(snaps, path, title=None, field="rho", ncols=None):
     vals = np.concatenate([s[field] for s in snaps if field in s]) if any(field in s for s in snaps) else None
     vmin, vmax = (np.percentile(vals, 1), np.percentile(vals, 99)) if vals is not None else (None, None)
     sc = None
-    for ax, s in zip(axs.ravel(), snaps):
+    for k, (ax, s) in enumerate(zip(axs.ravel(), snaps)):
         sc = _map_2d(ax, s, field, vmin, vmax)
+        if k % ncols:  # the y axis is labelled once per row (it overlapped the next panel)
+            ax.set_ylabel("")
+            ax.tick_params(labelleft=False)
     for ax in axs.ravel()[n:]:
         ax.axis("off")
     if sc is not None:

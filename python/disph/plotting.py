@@ -151,6 +151,47 @@ def density_maps_2d(snaps, path, title=None, field="rho", ncols=None):
     return path
 
 
+def column_density(s, axis=2, bins=(64, 64), nz=None):
+    """Column density of a 3D snapshot along ``axis``: the SPH density
+    rho(x) = sum_j m_j W(x - x_j, h_j) (the library's interpolation, periodic
+    as the run was) sampled on bins[0] x bins[1] x nz cell centres and summed
+    along the axis.  A mass histogram instead shows the lattice as stripes
+    when the pixels are about one particle spacing.  Returns (col, edges0,
+    edges1) with col[i, j] for pixel (i, j) of the two kept axes; snapshots
+    without h fall back to the histogram."""
+    from .core import Context
+
+    p = np.asarray(s["pos"], dtype=float)
+    lo, hi = (np.asarray(b, dtype=float) for b in s.box)
+    keep = [a for a in range(3) if a != axis]
+    e0 = np.linspace(lo[keep[0]], hi[keep[0]], bins[0] + 1)
+    e1 = np.linspace(lo[keep[1]], hi[keep[1]], bins[1] + 1)
+    if "h" not in s:
+        H, _, _ = np.histogram2d(p[:, keep[0]], p[:, keep[1]], bins=[e0, e1], weights=s["mass"])
+        return H / ((e0[1] - e0[0]) * (e1[1] - e1[0])), e0, e1
+    L = hi - lo
+    if nz is None:
+        nz = max(8, int(round(bins[0] * L[axis] / L[keep[0]])))
+    ez = np.linspace(lo[axis], hi[axis], nz + 1)
+    c0, c1, cz = (0.5 * (e[1:] + e[:-1]) for e in (e0, e1, ez))
+    per = tuple(bool(x) for x in s.periodic)
+    ctx = Context(scheme="ssph", kernel=s.kernel or "cubic", dim=3, box=(lo, hi), periodic=per)
+    col = np.zeros((bins[0], bins[1]))
+    try:
+        ctx.set_particles(p, None, np.asarray(s["mass"], dtype=float), 1.0,
+                          np.asarray(s["h"], dtype=float))
+        ones = np.ones(len(p))
+        g0, g1 = np.meshgrid(c0, c1, indexing="ij")
+        for z in cz:  # one plane of sample points at a time: bounded memory
+            pts = np.zeros((g0.size, 3))
+            pts[:, keep[0]], pts[:, keep[1]], pts[:, axis] = g0.ravel(), g1.ravel(), z
+            _, rho = ctx.interpolate(pts, np.asarray(s["mass"], dtype=float) * ones)
+            col += rho.reshape(g0.shape)
+    finally:
+        ctx.close()
+    return col * (ez[1] - ez[0]), e0, e1
+
+
 def projection_3d(snaps, path, title=None, axis=2, bins=None):
     """Projected (column) density maps of 3D snapshots, plus a thin slice."""
     plt = _plt()
@@ -166,11 +207,8 @@ def projection_3d(snaps, path, title=None, axis=2, bins=None):
         spacing = (np.prod(L) / len(p)) ** (1.0 / 3.0)
         nb0 = int(np.clip(L[ax_keep[0]] / spacing, 8, 400)) if bins is None else bins
         nb = [nb0, max(8, int(nb0 * L[ax_keep[1]] / L[ax_keep[0]]))]
-        H, xe, ye = np.histogram2d(p[:, ax_keep[0]], p[:, ax_keep[1]], bins=nb,
-                                   range=[[lo[ax_keep[0]], hi[ax_keep[0]]], [lo[ax_keep[1]], hi[ax_keep[1]]]],
-                                   weights=s["mass"])
-        area = (xe[1] - xe[0]) * (ye[1] - ye[0])
-        col = H.T / area
+        col, xe, ye = column_density(s, axis, nb)
+        col = col.T
         pos_vals = col[col > 0]
         floor = np.percentile(pos_vals, 1) if pos_vals.size else 1e-30
         im = axs[0, k].imshow(np.log10(np.maximum(col, floor)), origin="lower",

@@ -1107,7 +1107,10 @@ def run_one(case, setup, form, settings, quick, threads=1, ref=None, log=None,
         ctx.close()
     rec["wall_s"] = wall
     rec["t_reached"] = st["t"]
-    vals = [st[f] for f in ("pos", "vel", "u", "h", "rho", "p")]
+    # a run that stopped has no density for its last state (the library
+    # refuses one after a failed pass): count NaN over what the state holds
+    vals = [st[f] for f in (("pos", "vel", "u", "h", "rho", "p") if rec["completed"]
+                            else ("pos", "vel", "u", "h"))]
     rec["nan_count"] = int(sum(np.count_nonzero(~np.isfinite(np.asarray(v))) for v in vals))
     rec["min_u"] = float(np.nanmin(st["u"])) if np.any(np.isfinite(st["u"])) else float("nan")
     if rec["completed"] and case.measure is not None:

@@ -86,6 +86,7 @@ def test_completed_cleanly_or_stopped_with_a_clear_message(quick):
             assert float(r["t_reached"]) > 0, what
         else:
             assert r["completed"] == "0", what
+            assert int(r["nan_count"]) == 0, what  # the state before the failing step
             assert r["message"].strip(), what
             if not r["message"].startswith("suite:"):  # the library's own error
                 assert re.search(r"particle \d+|h\[\d+\]", r["message"]), (what, r["message"])

@@ -386,6 +386,53 @@ typedef int (*disph_eos_fn)(void *user, size_t n, const double *rho, const doubl
 
 typedef struct disph_ctx disph_ctx;
 
+/* ---- Ghost particles and distributed runs (MPI)  Since 0.3 -------------- */
+/* A context may hold, after its own (local) particles, read-only copies of  */
+/* particles that another process owns: disph_ctx_set_nghost(ctx, g) makes   */
+/* the last g particles of the caller's order ghosts.  Ghosts are neighbours */
+/* in every pass but are never computed (never active), never kicked or      */
+/* drifted, do not set the time step and are left out of every statistic    */
+/* (MASS, EKIN, ..., N counts the local particles).  Their fields come from  */
+/* their owners: disph_ghost_pack() copies the fields a ghost needs before   */
+/* the density pass (DISPH_GHOST_DENSITY) or before the force pass           */
+/* (DISPH_GHOST_FORCE: the density outputs and the solved h) for a list of   */
+/* particles into one contiguous buffer of doubles, disph_ghost_unpack()     */
+/* writes such a buffer into ghosts of another context.  DISPH_GHOST_STATE   */
+/* is the whole per-particle state (inputs, every computed field and the     */
+/* validity of the results), for moving particles between contexts          */
+/* (migration) without losing the forces that open the next step.           */
+enum disph_ghost_pass {
+  DISPH_GHOST_DENSITY = 0,
+  DISPH_GHOST_FORCE = 1,
+  DISPH_GHOST_STATE = 2
+};
+/* disph_step calls an exchange function (disph_ctx_set_exchange) at fixed   */
+/* points, always in this order and on every process alike, so that a       */
+/* caller can keep its processes in step (e.g. with MPI collectives):       */
+/*   DENSITY  before a density pass (only when the step's opening passes   */
+/*            must be computed, and after the drift): refresh the ghosts'   */
+/*            DISPH_GHOST_DENSITY fields (the owners' drifted, predicted    */
+/*            state);                                                       */
+/*   FORCE    after the density pass (and the viscosity switch update),    */
+/*            before the force pass: refresh DISPH_GHOST_FORCE;             */
+/*   DT       *value is this context's step (min over its local particles, */
+/*            at most dt_max): lower it to the global minimum;              */
+/*   END      the step is done on this context; returning nonzero undoes it */
+/* `status` is this context's own result so far (DISPH_OK or an error      */
+/* code); the function is called even after a local failure so that every  */
+/* process reaches the same calls.  It returns 0 to continue or a nonzero   */
+/* disph_status to stop the step (the state before the step is restored).  */
+/* Inside it, only disph_ghost_pack/unpack, disph_get_stat and              */
+/* disph_ctx_last_error may be called on ctx.                               */
+enum disph_exchange_stage {
+  DISPH_EXCHANGE_DENSITY = 0,
+  DISPH_EXCHANGE_FORCE = 1,
+  DISPH_EXCHANGE_DT = 2,
+  DISPH_EXCHANGE_END = 3
+};
+typedef int (*disph_exchange_fn)(void *user, disph_ctx *ctx, int stage, int status,
+                                 double *value);
+
 /* ---- Versions ----------------------------------------------------------- */
 /** disph_version_number() : DISPH_VERSION_NUMBER of the library actually loaded.  Since 0.1 */
 DISPH_API unsigned disph_version_number(void);
@@ -616,6 +663,51 @@ DISPH_API int disph_checkpoint_save(const disph_ctx *ctx, void *buf, size_t size
  *  permutation); on failure ctx is unchanged.  Materials that were callbacks
  *  come back undefined: set them again.  Since 0.3 */
 DISPH_API int disph_checkpoint_load(disph_ctx *ctx, const void *buf, size_t size);
+
+/* ---- Ghosts (see "Ghost particles and distributed runs" above) ---------- */
+/** disph_ctx_set_nghost() : the last nghost particles (caller order
+ *  [n - nghost, n)) are ghosts from now on (0: none); at least one particle
+ *  must stay local.  Replaces the active list (the locals are active) and
+ *  invalidates the results.  disph_set_particles() resets it to 0.  With
+ *  ghosts, disph_step needs DISPH_TIMESTEPS_GLOBAL (individual time steps
+ *  across processes would need an exchange per substep: DISPH_ERR_UNSUPPORTED).
+ *  Since 0.3 */
+DISPH_API int disph_ctx_set_nghost(disph_ctx *ctx, size_t nghost);
+/** disph_ghost_fields() : the fields in a DISPH_GHOST_DENSITY (pass 0) or
+ *  DISPH_GHOST_FORCE (pass 1) record of ctx, in record order: the
+ *  formulation's list (disph_scheme_ghost_fields) and, with a viscosity
+ *  switch, DIVV (pass 0: the neighbours' div v of the last pass) and ALPHA
+ *  (pass 1: after the switch update).  Up to max ids to fields (may be
+ *  NULL); returns their number, -1 for another pass.  Since 0.3 */
+DISPH_API int disph_ghost_fields(const disph_ctx *ctx, int pass, int *fields, int max);
+/** disph_ghost_record_size() : doubles per particle of a record of `pass`
+ *  (enum disph_ghost_pass) for ctx's current parameters (vectors take 3,
+ *  MATERIAL one, exactly), or -1.  Records of two contexts are compatible
+ *  when their parameters are equal.  Since 0.3 */
+DISPH_API int disph_ghost_record_size(const disph_ctx *ctx, int pass);
+/** disph_ghost_pack() : for the nidx particles idx (caller order, any
+ *  particles of ctx) write their records of `pass` one after another into
+ *  buf (nidx * disph_ghost_record_size() doubles).  DISPH_GHOST_FORCE needs
+ *  a current density pass (DISPH_ERR_STATE otherwise); DISPH_GHOST_STATE
+ *  records note which results are current.  Since 0.3 */
+DISPH_API int disph_ghost_pack(const disph_ctx *ctx, int pass, size_t nidx, const size_t *idx,
+                               double *buf);
+/** disph_ghost_unpack() : write records made by disph_ghost_pack() of a
+ *  context with the same parameters.  DENSITY and FORCE: into the listed
+ *  particles, which must be ghosts (DISPH_ERR_INVALID_ARG otherwise); DENSITY
+ *  invalidates the results (outside an exchange), FORCE keeps the locals'
+ *  density pass.  STATE: nidx must be n (every particle, each once); the
+ *  whole state is replaced and the results are current if they were for
+ *  every record (the caller vouches that the records come from contexts
+ *  with ctx's parameters).  Values are checked like disph_set_field (and
+ *  NaN/inf anywhere); on failure nothing is written.  Since 0.3 */
+DISPH_API int disph_ghost_unpack(disph_ctx *ctx, int pass, size_t nidx, const size_t *idx,
+                                 const double *buf);
+/** disph_ctx_set_exchange() : the function disph_step calls at its exchange
+ *  points (enum disph_exchange_stage), with user; NULL for none (the
+ *  default).  Kept by disph_set_particles and disph_checkpoint_load.
+ *  Since 0.3 */
+DISPH_API int disph_ctx_set_exchange(disph_ctx *ctx, disph_exchange_fn fn, void *user);
 
 /* DISPH_CDEF_END */
 

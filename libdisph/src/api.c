@@ -104,17 +104,33 @@ DISPH_API int disph_step(disph_ctx *ctx, double dt_max, double *dt_taken) {
   if (rc) return rc;
   if (!(dt_max > 0))
     return disph_ctx_seterr(ctx, DISPH_ERR_INVALID_ARG, "dt_max = %g must be > 0", dt_max);
-  if (ctx->nactive)
+  if (ctx->nactive && ctx->nactive != ctx->n - ctx->nghost)
     return disph_ctx_seterr(ctx, DISPH_ERR_STATE,
                             "disph_step advances every particle: clear the active list first");
+  const int individual = disph_ctx_ipar(ctx, DISPH_PARAM_TIMESTEPS) == DISPH_TIMESTEPS_INDIVIDUAL;
+  if (individual && (ctx->nghost || ctx->xfn))
+    return disph_ctx_seterr(ctx, DISPH_ERR_UNSUPPORTED,
+                            "individual time steps with ghosts or an exchange function: the "
+                            "ghosts would need an exchange per substep; use "
+                            "DISPH_TIMESTEPS_GLOBAL");
   const double t0 = disph_wall_seconds();
-  if (!ctx->have_forces) {
+  if (!ctx->have_forces && !ctx->xfn) {
     if (!ctx->have_density && (rc = disph_density_run(ctx))) goto out;
     ctx->have_density = 1;
     if ((rc = disph_forces_run(ctx))) goto out;
     ctx->have_forces = 1;
+  } else if (!ctx->have_forces) { /* the opening passes, with the ghosts exchanged */
+    if (!ctx->have_density) {
+      rc = disph_exchange(ctx, DISPH_EXCHANGE_DENSITY, DISPH_OK, NULL);
+      if (!rc) rc = disph_cells_build(ctx);
+      if (!rc) rc = disph_density_run(ctx);
+      ctx->have_density = !rc;
+    }
+    rc = disph_exchange(ctx, DISPH_EXCHANGE_FORCE, rc, NULL);
+    if (!rc) rc = disph_forces_run(ctx);
+    ctx->have_forces = !rc;
   }
-  if (disph_ctx_ipar(ctx, DISPH_PARAM_TIMESTEPS) == DISPH_TIMESTEPS_INDIVIDUAL) {
+  if (individual) {
     rc = disph_step_individual(ctx, dt_max, dt_taken);
     goto out;
   }
@@ -130,13 +146,15 @@ DISPH_API int disph_step(disph_ctx *ctx, double dt_max, double *dt_taken) {
   const char *const WHY[4] = {"Courant CFL 2h/vsig", "acceleration C_FORCE sqrt(2h/|a|)",
                               "energy C_ENERGY u/|du/dt|",
                               gd ? sch->weight_dt_name : ""};
-  for (size_t k = 0; k < n; k++) {
-    if (ctx->flags[k] & DISPH_FLAG_FIXED) continue;
+  for (size_t k = 0; k < n && !rc; k++) {
+    if ((ctx->flags[k] & DISPH_FLAG_FIXED) || !ctx->active[k]) continue; /* fixed or ghost */
     int w;
     const double d = disph_particle_dt(ctx, sch, k, &w);
     if (d < dt || !(d == d)) dt = d, kmin = k, why = w;
   }
-  if (!(dt > 0) || !isfinite(dt)) {
+  if (rc) {
+    /* the opening passes failed: the other processes still meet us at DT */
+  } else if (!(dt > 0) || !isfinite(dt)) {
     if (kmin < n)
       rc = disph_ctx_seterr(ctx, DISPH_ERR_NONPHYSICAL,
                             "time step %g is not positive: particle %d (u = %g, du/dt = %g, "
@@ -145,9 +163,8 @@ DISPH_API int disph_step(disph_ctx *ctx, double dt_max, double *dt_taken) {
                             ctx->vsig[kmin], WHY[why]);
     else
       rc = disph_ctx_seterr(ctx, DISPH_ERR_NONPHYSICAL, "time step %g is not positive", dt);
-    goto out;
   }
-  { /* the stall detector */
+  if (!rc) { /* the stall detector */
     const double dmin = ctx->param[DISPH_PARAM_DT_MIN], frac = ctx->param[DISPH_PARAM_DT_STALL];
     const int below_min = dt < dmin, stalled = frac > 0 && dt < frac * ctx->dt_largest;
     if ((below_min || stalled) && kmin < n) {
@@ -163,8 +180,15 @@ DISPH_API int disph_step(disph_ctx *ctx, double dt_max, double *dt_taken) {
           ctx->order[kmin], ctx->u[kmin], ctx->dudt[kmin], ctx->h[kmin], ctx->vsig[kmin],
           ctx->rho[kmin], WHY[why],
           clipped ? " (u collapsing: kicks were clipped, see DISPH_STAT_U_CLIPS)" : "", nb);
-      goto out;
     }
+  }
+  /* every process agrees on the step (and on stopping) */
+  if ((rc = disph_exchange(ctx, DISPH_EXCHANGE_DT, rc, &dt))) goto out;
+  if (!(dt > 0 && dt <= dt_max)) {
+    rc = disph_ctx_seterr(ctx, DISPH_ERR_NONPHYSICAL,
+                          "the exchange function returned the time step %g (must be in (0, %g])",
+                          dt, dt_max);
+    goto out;
   }
   /* Keep the state in the caller's order so a failure can restore it; the
    * half-kicked v and u (vh) are kept in the caller's order too, so that they
@@ -194,7 +218,7 @@ DISPH_API int disph_step(disph_ctx *ctx, double dt_max, double *dt_taken) {
   int ddrift = 0;
   double vdrift = 0;
   for (size_t k = 0; k < n; k++) {
-    if (ctx->flags[k] & DISPH_FLAG_FIXED) continue; /* no kick, no drift */
+    if ((ctx->flags[k] & DISPH_FLAG_FIXED) || !ctx->active[k]) continue; /* no kick, no drift */
     double *x = ctx->pos + 3 * k, *v = ctx->vel + 3 * k, *hk = vh + NV * (size_t)ctx->order[k];
     const double *a = ctx->acc + 3 * k;
     for (int d = 0; d < dim; d++) {
@@ -220,17 +244,19 @@ DISPH_API int disph_step(disph_ctx *ctx, double dt_max, double *dt_taken) {
                           "particle %d drifts to a non-finite position (axis %c: v = %g over dt = "
                           "%g overflows the double range)",
                           ctx->order[kdrift], "xyz"[ddrift], vdrift, dt);
+  rc = disph_exchange(ctx, DISPH_EXCHANGE_DENSITY, rc, NULL); /* the ghosts' drifted state */
   if (!rc) rc = disph_cells_build(ctx);
   if (!rc) rc = disph_density_run(ctx);
   if (!rc && sw) { /* alpha over the step, from the new div v (sorted order again) */
     for (size_t k = 0; k < n; k++) bk[NB * n + k] = dv0[ctx->order[k]];
     disph_av_switch_update(ctx, dt, bk + NB * n);
   }
+  rc = disph_exchange(ctx, DISPH_EXCHANGE_FORCE, rc, NULL); /* the ghosts' density outputs */
   if (!rc) rc = disph_forces_run(ctx);
   if (!rc) {
     for (size_t k = 0; k < n; k++) {
       const size_t i = (size_t)ctx->order[k];
-      if (ctx->flags[k] & DISPH_FLAG_FIXED) continue;
+      if ((ctx->flags[k] & DISPH_FLAG_FIXED) || !ctx->active[k]) continue;
       double *v = ctx->vel + 3 * k;
       const double *a = ctx->acc + 3 * k;
       for (int d = 0; d < dim; d++) v[d] = vh[NV * i + d] + a[d] * hdt;
@@ -251,6 +277,7 @@ DISPH_API int disph_step(disph_ctx *ctx, double dt_max, double *dt_taken) {
       }
     }
   }
+  rc = disph_exchange(ctx, DISPH_EXCHANGE_END, rc, &dt);
   if (rc) { /* restore the state before the step */
     for (size_t k = 0; k < n; k++) {
       const size_t i = (size_t)ctx->order[k];
@@ -272,7 +299,7 @@ DISPH_API int disph_step(disph_ctx *ctx, double dt_max, double *dt_taken) {
     ctx->time += dt;
     ctx->steps++;
     ctx->last_dt = dt;
-    ctx->substeps = 1, ctx->updates = (long)n;
+    ctx->substeps = 1, ctx->updates = (long)(n - ctx->nghost);
     if (dt_taken) *dt_taken = dt;
     ctx->have_density = ctx->have_forces = 1;
   }
@@ -317,7 +344,7 @@ DISPH_API int disph_get_stat(const disph_ctx *ctx_c, int stat, double *value) {
   case DISPH_STAT_STEPS: s = (double)ctx->steps; break;
   case DISPH_STAT_LIB_SECONDS: s = ctx->lib_seconds; break;
   case DISPH_STAT_LAST_DT: s = ctx->last_dt; break;
-  case DISPH_STAT_N: s = (double)n; break;
+  case DISPH_STAT_N: s = (double)(n - ctx->nghost); break;
   case DISPH_STAT_H_ITER_MAX: s = ctx->h_iter_max; break;
   case DISPH_STAT_U_CLIPS: s = (double)ctx->u_clips; break;
   case DISPH_STAT_P_FLOORED: s = (double)ctx->p_floored; break;
@@ -326,26 +353,29 @@ DISPH_API int disph_get_stat(const disph_ctx *ctx_c, int stat, double *value) {
   case DISPH_STAT_UPDATES: s = (double)ctx->updates; break;
   case DISPH_STAT_EKIN:
     for (size_t k = 0; k < n; k++) {
+      if (disph_is_ghost(ctx, k)) continue;
       const double *v = ctx->vel + 3 * k;
       s += 0.5 * ctx->mass[k] * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
     }
     break;
   case DISPH_STAT_ETHERM:
-    for (size_t k = 0; k < n; k++) s += ctx->mass[k] * ctx->u[k];
+    for (size_t k = 0; k < n; k++)
+      if (!disph_is_ghost(ctx, k)) s += ctx->mass[k] * ctx->u[k];
     break;
   case DISPH_STAT_MASS:
-    for (size_t k = 0; k < n; k++) s += ctx->mass[k];
+    for (size_t k = 0; k < n; k++)
+      if (!disph_is_ghost(ctx, k)) s += ctx->mass[k];
     break;
   case DISPH_STAT_MOM_X:
   case DISPH_STAT_MOM_Y:
   case DISPH_STAT_MOM_Z:
     for (size_t k = 0; k < n; k++)
-      for (int d = 0; d < 3; d++) m3[d] += ctx->mass[k] * ctx->vel[3 * k + d];
+      for (int d = 0; d < 3 && !disph_is_ghost(ctx, k); d++) m3[d] += ctx->mass[k] * ctx->vel[3 * k + d];
     s = m3[stat - DISPH_STAT_MOM_X];
     break;
   case DISPH_STAT_EPOT_EXT:
     for (size_t k = 0; k < n; k++)
-      for (int d = 0; d < 3; d++)
+      for (int d = 0; d < 3 && !disph_is_ghost(ctx, k); d++)
         s -= ctx->mass[k] * ctx->param[DISPH_PARAM_EXT_ACC_X + d] * ctx->pos[3 * k + d];
     break;
   default: return disph_ctx_seterr(ctx, DISPH_ERR_INVALID_ARG, "unknown statistic id %d", stat);

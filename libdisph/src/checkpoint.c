@@ -210,6 +210,7 @@ DISPH_API int disph_checkpoint_load(disph_ctx *ctx, const void *buf, size_t size
     disph_ctx_free_state(&tmp);
     return rc;
   }
+  tmp.xfn = ctx->xfn, tmp.xuser = ctx->xuser; /* the exchange function stays */
   disph_ctx_free_state(ctx);
   *ctx = tmp;
   disph_ctx_clear_error(ctx);

@@ -120,7 +120,23 @@ struct disph_ctx {
   double dt_largest;  /* largest step since disph_set_particles (stall detector) */
   long substeps, updates; /* individual steps: substeps and particle updates of the last call */
   long p_floored; /* EOS pressures raised to P_FLOOR in the last density pass */
+  /* ghosts (ghosts.c): the caller's particles [n - nghost, n) are read-only
+   * copies owned elsewhere; the exchange function disph_step calls */
+  size_t nghost;
+  disph_exchange_fn xfn;
+  void *xuser;
+  int in_exchange; /* inside xfn: unpack leaves the cells and validity to the step */
 };
+
+/* ghosts.c */
+/* 1 if sorted particle k is a ghost */
+static inline int disph_is_ghost(const disph_ctx *ctx, size_t k) {
+  return ctx->nghost && (size_t)ctx->order[k] >= ctx->n - ctx->nghost;
+}
+/* call the exchange function (if any) at `stage` with the local status;
+ * returns the local status if nonzero, else the function's answer (with a
+ * message) */
+int disph_exchange(disph_ctx *ctx, int stage, int status, double *value);
 
 /* viscosity.c: the per-particle viscosity switches */
 void disph_av_switch_start(disph_ctx *ctx); /* alpha = AV_ALPHA if not set */

@@ -145,6 +145,7 @@ DISPH_API int disph_set_particles(disph_ctx *ctx, size_t n, const double *pos, c
     return rc;
   }
   /* Swap in the new state; parameters are already copied. */
+  tmp.xfn = ctx->xfn, tmp.xuser = ctx->xuser; /* the exchange function stays */
   disph_ctx_free_state(ctx);
   *ctx = tmp;
   ctx->nactive = 0;
@@ -309,11 +310,19 @@ DISPH_API int disph_set_active(disph_ctx *ctx, size_t nactive, const size_t *idx
       return disph_ctx_seterr(ctx, DISPH_ERR_INVALID_ARG, "idx[%zu] = %zu is a duplicate", a,
                               idx[a]);
     }
+    if (ctx->nghost && idx[a] >= ctx->n - ctx->nghost) {
+      free(mark);
+      return disph_ctx_seterr(ctx, DISPH_ERR_INVALID_ARG,
+                              "idx[%zu] = %zu is a ghost (ghosts are never active)", a, idx[a]);
+    }
     mark[idx[a]] = 1;
   }
-  for (size_t i = 0; i < ctx->n; i++) ctx->active[ctx->rank[i]] = nactive ? mark[i] : 1;
+  /* with ghosts, "all" means every local particle */
+  const size_t nloc = ctx->n - ctx->nghost;
+  for (size_t i = 0; i < ctx->n; i++)
+    ctx->active[ctx->rank[i]] = nactive ? mark[i] : (unsigned char)(i < nloc);
   free(mark);
-  ctx->nactive = nactive;
+  ctx->nactive = nactive ? nactive : (ctx->nghost ? nloc : 0);
   ctx->have_density = ctx->have_forces = 0;
   disph_ctx_clear_error(ctx);
   return DISPH_OK;

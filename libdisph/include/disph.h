@@ -703,6 +703,11 @@ DISPH_API int disph_ghost_pack(const disph_ctx *ctx, int pass, size_t nidx, cons
  *  NaN/inf anywhere); on failure nothing is written.  Since 0.3 */
 DISPH_API int disph_ghost_unpack(disph_ctx *ctx, int pass, size_t nidx, const size_t *idx,
                                  const double *buf);
+/** disph_ghost_record_offset() : where field `field` starts inside a record
+ *  of `pass` for ctx (in doubles; STATE records start with their validity
+ *  word, bit 0 density, bit 1 forces, bit 2 Z, bit 3 alpha current), or -1
+ *  if the record does not hold it.  Since 0.3 */
+DISPH_API int disph_ghost_record_offset(const disph_ctx *ctx, int pass, int field);
 /** disph_ctx_set_exchange() : the function disph_step calls at its exchange
  *  points (enum disph_exchange_stage), with user; NULL for none (the
  *  default).  Kept by disph_set_particles and disph_checkpoint_load.

@@ -77,6 +77,29 @@ DISPH_API int disph_ghost_record_size(const disph_ctx *ctx, int pass) {
   return s;
 }
 
+DISPH_API int disph_ghost_record_offset(const disph_ctx *ctx, int pass, int field) {
+  if (!ctx) return -1;
+  if (pass == DISPH_GHOST_STATE) {
+    int off = 1;
+#define OFF_D(m, nc, id, name, kind, check) \
+  if ((id) >= 0 && (id) == field) return off; \
+  off += (nc);
+#define OFF_I(m, id, name, kind) \
+  if ((id) == field) return off; \
+  off += 1;
+    DISPH_DOUBLE_ARRAYS(OFF_D)
+    DISPH_INT_ARRAYS(OFF_I)
+#undef OFF_D
+#undef OFF_I
+    return -1;
+  }
+  int f[MAXF];
+  const int n = field_list(ctx, pass, f);
+  for (int i = 0, off = 0; i < n; off += ncomp(f[i]), i++)
+    if (f[i] == field) return off;
+  return -1;
+}
+
 static double *field_array(const disph_ctx *ctx, int field) {
   switch (field) {
 #define CASE_PTR(m, nc, id, name, kind, check) \

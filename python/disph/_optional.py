@@ -14,6 +14,8 @@ EXTRAS = {
     "yaml": ("io", "parameter files (`python -m disph run --params FILE.yml`)"),
     "matplotlib": ("plot", "figures (disph.plotting, `python -m disph plot`, the report's plots)"),
     "yt": (None, "disph.snapshot.to_yt"),
+    "mpi4py": ("mpi", "distributed runs (disph.mpi, `mpirun -n P python -m disph run SCENE --mpi`; "
+                      "also needs an MPI library, e.g. Debian's openmpi-bin and libopenmpi-dev)"),
 }
 
 

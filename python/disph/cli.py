@@ -65,6 +65,11 @@ def build_parser():
                    help="scene option name=value (repeatable), e.g. --set rho_in=10 for square; "
                    "see help(disph.scenes.<function>) for a scene's options")
     r.add_argument("--no-progress", action="store_true")
+    r.add_argument("--mpi", action="store_true",
+                   help="distributed run over the MPI ranks (launch with mpirun -n P; needs "
+                        "mpi4py: pip install 'disph[mpi]')")
+    r.add_argument("--mpi-weights", default=None, dest="mpi_weights", metavar="W0,W1,...",
+                   help="with --mpi: the share of particles per rank (default equal)")
     r.add_argument("--units", default=None, metavar="U_M,U_L,U_t",
                    help="cgs values of the code units of mass, length and time for the snapshots "
                    "(default: dimensionless snapshots)")
@@ -113,6 +118,37 @@ def _terminate_as_interrupt(signum, frame):  # SIGTERM ends a run like Ctrl-C
     raise KeyboardInterrupt
 
 
+def _run_mpi(args, scene, scheme, kernel, params, times, dt_max, units):
+    """run SCENE --mpi: the distributed driver (disph.mpi) on every rank."""
+    try:
+        from .mpi import MPIRun, import_mpi
+
+        import_mpi()
+    except ImportError as e:
+        print("run: %s" % e, file=sys.stderr)
+        return 2
+    weights = None
+    if args.mpi_weights:
+        weights = [float(x) for x in args.mpi_weights.split(",")]
+    run = MPIRun(scene, scheme=scheme, kernel=kernel, threads=args.threads, out_dir=args.out,
+                 output_times=times, dt_max=dt_max, params=params, units=units,
+                 rank_weights=weights)
+    if run.rank == 0:
+        print(scene.summary())
+        print("%s, %s kernel, %d MPI ranks" % (scheme, kernel, run.size))
+    run.run(progress=not args.no_progress)
+    h = run.history
+    if run.rank == 0:
+        e0, e1 = h[0]["etot"], h[-1]["etot"]
+        t = run.timing
+        print("%d steps to t = %.6g in %.2f s on %d ranks (communication %.2f s, rebuilds %.2f s, "
+              "ghost retries %d); energy drift %.3e; snapshots in %s" % (
+                  h[-1]["step"], h[-1]["time"], run.wall_seconds, run.size, t["comm"],
+                  t["rebuild"], run.retries, (e1 - e0) / abs(e0) if e0 else e1 - e0, run.out_dir))
+    run.close()
+    return 0
+
+
 def main(argv=None):
     args = build_parser().parse_args(argv)
     if args.command in ("run", "report"):
@@ -154,6 +190,9 @@ def main(argv=None):
         if sum(x is not None for x in (args.scene, args.ics, args.restart)) != 1:
             print("run: give exactly one of a scene name, --ics FILE or --restart SNAPSHOT",
                   file=sys.stderr)
+            return 2
+        if args.mpi and args.restart is not None:
+            print("run: --mpi does not restart from checkpoints", file=sys.stderr)
             return 2
         if args.restart is not None:
             sim = Simulation.restart(args.restart, t_end=args.t_end, threads=args.threads,
@@ -201,6 +240,8 @@ def main(argv=None):
             else:
                 scheme, kernel = args.scheme or scheme, args.kernel or kernel
                 params = dict(args.param)
+            if args.mpi:
+                return _run_mpi(args, scene, scheme, kernel, params, times, dt_max, units)
             sim = Simulation(scene, scheme=scheme, kernel=kernel, threads=args.threads,
                              out_dir=args.out, output_times=times,
                              progress=not args.no_progress, params=params,

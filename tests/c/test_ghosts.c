@@ -394,6 +394,13 @@ static void test_refusals(void) {
   acc0 = abuf[0];
   const int rs = disph_ghost_record_size(c, DISPH_GHOST_DENSITY);
   CHECK(rs == 3 + 3 + 1 + 1 + 1, "density record of disph: %d doubles", rs);
+  CHECK(disph_ghost_record_offset(c, DISPH_GHOST_DENSITY, DISPH_FIELD_H) == 8 &&
+            disph_ghost_record_offset(c, DISPH_GHOST_DENSITY, DISPH_FIELD_RHO) == -1 &&
+            disph_ghost_record_offset(c, DISPH_GHOST_STATE, DISPH_FIELD_POS) == 1 &&
+            disph_ghost_record_offset(c, DISPH_GHOST_STATE, DISPH_FIELD_VEL) == 4 &&
+            disph_ghost_record_offset(c, DISPH_GHOST_STATE, DISPH_FIELD_FLAGS) ==
+                disph_ghost_record_size(c, DISPH_GHOST_STATE) - 2,
+        "record offsets");
   double rec[64];
   size_t idx = 0;
   rc = disph_ghost_pack(c, DISPH_GHOST_DENSITY, 1, &idx, rec);

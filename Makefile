@@ -112,6 +112,10 @@ $(VENV)/.stamp: python/pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(VENV)/bin/pip install -q --upgrade pip
 	$(VENV)/bin/pip install -q -e python[test]
+	@# mpi4py (the mpi extra) where an MPI is installed; tests/python/test_mpi.py
+	@# skips with the reason otherwise
+	if command -v mpicc >/dev/null 2>&1; then $(VENV)/bin/pip install -q -e 'python[test,mpi]'; \
+	else echo "venv: no mpicc, mpi4py not installed (tests/python/test_mpi.py will skip)"; fi
 	touch $@
 
 asan:

@@ -247,6 +247,14 @@ def eos_info(eos):
     return name, int(lib.disph_eos_nparams(int(eid))), EOS_PARAMS.get(name, ())
 
 
+def _ghost_pass(pass_):
+    p = {"density": 0, "forces": 1, "state": 2, 0: 0, 1: 1, 2: 2}.get(pass_)
+    if p is None:
+        raise _err.DisphValueError(_err.ERR_INVALID_ARG,
+                                   "pass_ must be 'density', 'forces' or 'state', got %r" % (pass_,))
+    return p
+
+
 def scheme_ghost_fields(scheme, pass_):
     """Names of the fields a read-only ghost needs for `scheme` before the
     density pass (pass_ = 'density' or 0) or the force pass ('forces' or 1)."""
@@ -595,12 +603,16 @@ class Context:
             self.scheme, self.kernel, self.dim, self._n)
 
     # -- particles ----------------------------------------------------------
-    def set_clock(self, time=None, steps=None):
-        """Set the run clock (DISPH_STAT_TIME, DISPH_STAT_STEPS), e.g. for a restart."""
+    def set_clock(self, time=None, steps=None, last_dt=None):
+        """Set the run clock (DISPH_STAT_TIME, DISPH_STAT_STEPS, DISPH_STAT_LAST_DT),
+        e.g. for a restart."""
         if time is not None:
             self._check(lib.disph_set_stat(self._p(), STAT_IDS["time"], float(time)), "set_stat(time)")
         if steps is not None:
             self._check(lib.disph_set_stat(self._p(), STAT_IDS["steps"], float(steps)), "set_stat(steps)")
+        if last_dt is not None:
+            self._check(lib.disph_set_stat(self._p(), STAT_IDS["last_dt"], float(last_dt)),
+                        "set_stat(last_dt)")
 
     def interpolate(self, points, vol, values=None):
         """SPH estimates at points ((m, 3) or (m, dim)) from this context's
@@ -702,6 +714,93 @@ class Context:
                             positive=name in _POSITIVE, allow_scalar=not vec)
         self._check(lib.disph_set_field(self._p(), fid, self._n, _cdouble(a)), "set_field(%s)" % name)
         self._density_current = False
+
+    # -- ghosts (distributed runs; see disph.mpi) -----------------------------
+    def set_nghost(self, nghost):
+        """The last nghost particles are read-only ghosts (disph_ctx_set_nghost):
+        neighbours in every pass, never computed, integrated or counted."""
+        self._need_particles()
+        self._check(lib.disph_ctx_set_nghost(self._p(), int(nghost)), "set_nghost")
+        self._density_current = False
+        self._active = None
+
+    def ghost_fields(self, pass_):
+        """Names of the fields in a ghost record of pass_ ('density' or
+        'forces') for this context's parameters."""
+        p = _ghost_pass(pass_)
+        buf = ffi.new("int[64]")
+        n = lib.disph_ghost_fields(self._p(), p, buf, 64)
+        if n < 0:
+            raise _err.DisphValueError(_err.ERR_INVALID_ARG, "no field list for pass %r" % (pass_,))
+        return tuple(FIELD_NAMES[buf[i]] for i in range(n))
+
+    def ghost_record_size(self, pass_):
+        """Doubles per particle of a record of pass_ ('density', 'forces', 'state')."""
+        return int(lib.disph_ghost_record_size(self._p(), _ghost_pass(pass_)))
+
+    def ghost_record_offset(self, pass_, field):
+        """Where `field` starts in a record of pass_ (-1: not in it)."""
+        return int(lib.disph_ghost_record_offset(self._p(), _ghost_pass(pass_), field_id(field)))
+
+    def ghost_pack(self, pass_, idx):
+        """The records of pass_ of the particles idx (caller order): (k, size)."""
+        self._need_particles()
+        p = _ghost_pass(pass_)
+        idx = np.ascontiguousarray(idx, dtype=np.uintp)
+        out = np.empty((idx.size, int(lib.disph_ghost_record_size(self._p(), p))))
+        if idx.size:
+            rc = lib.disph_ghost_pack(self._p(), p, idx.size, ffi.cast("size_t *", idx.ctypes.data),
+                                      ffi.cast("double *", out.ctypes.data))
+            self._check(rc, "ghost_pack")
+        return out
+
+    def ghost_unpack(self, pass_, idx, records):
+        """Write records (from ghost_pack of a context with the same
+        parameters) into the particles idx: ghosts for 'density' and
+        'forces', every particle for 'state'."""
+        self._need_particles()
+        p = _ghost_pass(pass_)
+        idx = np.ascontiguousarray(idx, dtype=np.uintp)
+        rec = np.ascontiguousarray(records, dtype=np.float64)
+        rs = int(lib.disph_ghost_record_size(self._p(), p))
+        if rec.shape != (idx.size, rs):
+            raise _err.DisphValueError(_err.ERR_INVALID_ARG, "records must be (%d, %d), got %s" % (
+                idx.size, rs, rec.shape))
+        if idx.size:
+            rc = lib.disph_ghost_unpack(self._p(), p, idx.size, ffi.cast("size_t *", idx.ctypes.data),
+                                        ffi.cast("double *", rec.ctypes.data))
+            self._check(rc, "ghost_unpack")
+        if p == 2:
+            fl = np.zeros(self._n, dtype=np.int32)
+            self._check(lib.disph_get_field_i32(self._p(), FIELD_IDS["flags"], self._n,
+                                                ffi.cast("int32_t *", fl.ctypes.data)), "flags")
+            self._flags = fl
+            self._density_current = bool(rec.size) and bool(np.all(rec[:, 0].astype(np.int64) & 1))
+        elif p == 0:
+            self._density_current = False
+
+    def set_exchange(self, fn):
+        """disph_step calls fn(stage, status, value) at its exchange points
+        (stage 0 density, 1 force, 2 dt, 3 end; value a 1-element array at
+        dt, holding the step to lower, else None); fn returns 0 or a status
+        code that stops the step.  None removes it.  An exception in fn
+        stops the step (code DISPH_ERR_STATE); disph.mpi aborts instead."""
+        if fn is None:
+            self._check(lib.disph_ctx_set_exchange(self._p(), ffi.NULL, ffi.NULL), "set_exchange")
+            self._exchange = None
+            return
+
+        @ffi.callback("int(void *, disph_ctx *, int, int, double *)")
+        def _cb(user, cptr, stage, status, value):
+            try:
+                v = None if value == ffi.NULL else np.frombuffer(ffi.buffer(value, 8), dtype=np.float64)
+                return int(fn(int(stage), int(status), v) or 0)
+            except Exception as e:  # noqa: BLE001 -- reported through the return code
+                self._exchange_error = e
+                return _err.ERR_STATE
+
+        self._check(lib.disph_ctx_set_exchange(self._p(), _cb, ffi.NULL), "set_exchange")
+        self._exchange = (_cb, fn)  # keep the cffi callback alive
 
     # -- materials and equations of state ------------------------------------
     def set_material(self, material, eos, **params):

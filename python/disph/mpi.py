@@ -50,8 +50,7 @@ import time as _time
 import numpy as np
 
 from . import snapshot as _snap
-from ._ffi import ffi, lib
-from .core import STAT_IDS, cstr
+from .errors import DisphError
 
 def import_mpi():
     """mpi4py's MPI module, or an ImportError naming what to install."""
@@ -155,9 +154,8 @@ def box_distance(pos, box, dim, periodic, blo, blen):
 # The driver
 # ---------------------------------------------------------------------------
 
-_DENS, _FORCE, _DT, _END = (lib.DISPH_EXCHANGE_DENSITY, lib.DISPH_EXCHANGE_FORCE,
-                            lib.DISPH_EXCHANGE_DT, lib.DISPH_EXCHANGE_END)
-_STATE = lib.DISPH_GHOST_STATE
+_DENS, _FORCE, _DT, _END = 0, 1, 2, 3  # enum disph_exchange_stage
+_ERR_STATE = 4
 _SUM_STATS = ("mass", "mom_x", "mom_y", "mom_z", "ekin", "etherm", "epot_ext", "n")
 
 
@@ -186,6 +184,7 @@ class MPIRun:
         self.units = _snap.Units.coerce(units)
         self.margin = float(margin)
         self.retries = 0
+        self.max_cross = 0.0  # the largest drift in one step over the narrowest domain
         over = dict(params or {})
         over.update(more_params)
         # the whole initial state on every rank (deterministic scenes)
@@ -198,13 +197,11 @@ class MPIRun:
         self.periodic = tuple(bool(p) for p in ctx0.periodic)
         blo, bhi = (np.asarray(b, dtype=float) for b in ctx0.box)
         self.blo, self.blen = blo, bhi - blo
-        self.rs = int(lib.disph_ghost_record_size(ctx0._p(), _STATE))
-        self.off = {f: int(lib.disph_ghost_record_offset(ctx0._p(), _STATE, fid))
-                    for f, fid in (("pos", lib.DISPH_FIELD_POS), ("h", lib.DISPH_FIELD_H),
-                                   ("mass", lib.DISPH_FIELD_MASS))}
+        self.rs = ctx0.ghost_record_size("state")
+        self.off = {f: ctx0.ghost_record_offset("state", f) for f in ("pos", "h", "mass")}
         n = ctx0.n
         self.n_total = n
-        rec = self._pack(ctx0, _STATE, np.arange(n))
+        rec = ctx0.ghost_pack("state", np.arange(n))
         pos = ctx0.get("pos")
         lo = np.where(self.periodic, blo, -np.inf)
         hi = np.where(self.periodic, bhi, np.inf)
@@ -223,8 +220,6 @@ class MPIRun:
         self.timing = dict(step=0.0, comm=0.0, rebuild=0.0, steps=0)
         self.snapshot_files = []
         self._snap_index = 0
-        self._cb = ffi.callback("int(void *, disph_ctx *, int, int, double *)", self._exchange_cb)
-        self._error = None
         if output_times is None:
             output_times = [t for t in scene.output_times() if t < self.t_end] + [self.t_end]
         self.output_times = sorted(set(float(t) for t in output_times if 0 < t <= self.t_end)
@@ -233,24 +228,6 @@ class MPIRun:
             os.makedirs(out_dir, exist_ok=True)
 
     # -- records ------------------------------------------------------------
-    def _pack(self, ctx, pass_, idx):
-        idx = np.ascontiguousarray(idx, dtype=np.uintp)
-        rs = int(lib.disph_ghost_record_size(ctx._p(), pass_))
-        out = np.empty((len(idx), rs))
-        if len(idx):
-            rc = lib.disph_ghost_pack(ctx._p(), pass_, len(idx), ffi.cast("size_t *", idx.ctypes.data),
-                                      ffi.cast("double *", out.ctypes.data))
-            ctx._check(rc, "ghost_pack")
-        return out
-
-    def _unpack(self, ctx, pass_, idx, rec):
-        idx = np.ascontiguousarray(idx, dtype=np.uintp)
-        rec = np.ascontiguousarray(rec, dtype=float)
-        if len(idx):
-            rc = lib.disph_ghost_unpack(ctx._p(), pass_, len(idx), ffi.cast("size_t *", idx.ctypes.data),
-                                        ffi.cast("double *", rec.ctypes.data))
-            ctx._check(rc, "ghost_unpack")
-
     def _alltoallv(self, send, width, dtype=float):
         """send: list (one per rank) of arrays (k_r, width); returns the
         concatenated received rows (in rank order) and the per-rank counts."""
@@ -329,16 +306,10 @@ class MPIRun:
             ones = np.ones(n)
             ctx.set_particles(np.ascontiguousarray(p), None, ones, ones,
                               np.ascontiguousarray(allrec[:, oh]))
-            ctx._check(lib.disph_ctx_set_nghost(ctx._p(), self.ng), "set_nghost")
-            self._unpack(ctx, _STATE, np.arange(n), allrec)
-            ctx._flags = ctx.get("material") * 0  # the wrapper's copy of the flags
-            fl = np.zeros(n, dtype=np.int32)
-            ctx._check(lib.disph_get_field_i32(ctx._p(), lib.DISPH_FIELD_FLAGS, n,
-                                               ffi.cast("int32_t *", fl.ctypes.data)), "flags")
-            ctx._flags = fl
-            ctx.set_clock(self.time, self.steps)
-            ctx._check(lib.disph_set_stat(ctx._p(), STAT_IDS["last_dt"], self.last_dt), "set_stat")
-            ctx._check(lib.disph_ctx_set_exchange(ctx._p(), self._cb, ffi.NULL), "set_exchange")
+            ctx.set_nghost(self.ng)
+            ctx.ghost_unpack("state", np.arange(n), allrec)
+            ctx.set_clock(self.time, self.steps, last_dt=self.last_dt)
+            ctx.set_exchange(self._exchange_cb)
             self.ctx = ctx
             self.valid = bool(np.all(allrec[:, 0].astype(np.int64) & 2))
         else:
@@ -346,16 +317,16 @@ class MPIRun:
         self.timing["rebuild"] += _time.perf_counter() - t0
 
     # -- the exchange -------------------------------------------------------
-    def _exchange_cb(self, user, cptr, stage, status, value):
+    def _exchange_cb(self, stage, status, value):
         try:
             return self._exchange(stage, status, value)
-        except BaseException as e:  # never return into C with a half-done collective
+        except BaseException:  # never return into C with a half-done collective
             import traceback
 
             traceback.print_exc()
             sys.stderr.flush()
             self.comm.Abort(3)
-            return lib.DISPH_ERR_STATE
+            return _ERR_STATE
 
     def _exchange(self, stage, status, value):
         MPI = self.MPI
@@ -372,17 +343,17 @@ class MPIRun:
             return st
         if stage == _FORCE and not self._covered():
             self._short = True
-            return lib.DISPH_ERR_STATE
-        pass_ = lib.DISPH_GHOST_DENSITY if stage == _DENS else lib.DISPH_GHOST_FORCE
+            return _ERR_STATE
+        pass_ = "density" if stage == _DENS else "forces"
         if self.ctx is not None:
-            send = [self._pack(self.ctx, pass_, i) for i in self.send_idx]
+            send = [self.ctx.ghost_pack(pass_, i) for i in self.send_idx]
             width = send[0].shape[1]
         else:
-            width = int(lib.disph_ghost_record_size(self.template._p(), pass_))
+            width = self.template.ghost_record_size(pass_)
             send = [np.empty((0, width)) for _ in range(self.size)]
         rec, _ = self._alltoallv(send, width)
         if self.ctx is not None and self.ng:
-            self._unpack(self.ctx, pass_, np.arange(self.nloc, self.nloc + self.ng), rec)
+            self.ctx.ghost_unpack(pass_, np.arange(self.nloc, self.nloc + self.ng), rec)
         return 0
 
     def _covered(self):
@@ -394,11 +365,9 @@ class MPIRun:
         particles are outside r's box)."""
         MPI = self.MPI
         if self.ctx is not None and self.nloc:
-            r = self._pack(self.ctx, lib.DISPH_GHOST_DENSITY, np.arange(self.nloc))
-            po = int(lib.disph_ghost_record_offset(self.ctx._p(), lib.DISPH_GHOST_DENSITY,
-                                                    lib.DISPH_FIELD_POS))
-            ho = int(lib.disph_ghost_record_offset(self.ctx._p(), lib.DISPH_GHOST_DENSITY,
-                                                    lib.DISPH_FIELD_H))
+            r = self.ctx.ghost_pack("density", np.arange(self.nloc))
+            po = self.ctx.ghost_record_offset("density", "pos")
+            ho = self.ctx.ghost_record_offset("density", "h")
             x, h = r[:, po:po + 3], r[:, ho]
             dx = x - self.x0
             for a in range(self.dim):
@@ -433,9 +402,10 @@ class MPIRun:
             if need and self.valid:  # keep the ranks' call sequences equal
                 u = self.ctx.get("u")
                 self.ctx.set_field("u", u)
-            dt = ffi.new("double *")
-            rc = lib.disph_step(self.ctx._p(), dt_cap, dt)
-            msg = cstr(lib.disph_ctx_last_error(self.ctx._p()))
+            try:
+                self.ctx.step(dt_cap)
+            except DisphError as e:
+                rc, msg = e.code, str(e)
         else:  # no particles: meet the others at every exchange point
             # (the order of disph_step: [DENSITY, FORCE,] DT, then unless it
             # failed DENSITY, FORCE, END)
@@ -443,7 +413,7 @@ class MPIRun:
             if need:
                 st = self._exchange(_DENS, 0, None)
                 st = self._exchange(_FORCE, st, None)
-            v = ffi.new("double *", dt_cap)
+            v = np.array([dt_cap])
             st = self._exchange(_DT, st, v)
             if not st:
                 st = self._exchange(_DENS, st, None)
@@ -472,17 +442,34 @@ class MPIRun:
         self.time, steps, self.last_dt = allv[0][0], allv[0][1], allv[0][2]
         self.steps = int(steps)
 
+    def _widen(self):
+        """A step found its ghost region too small: 1.5x the margin."""
+        self.retries += 1
+        if self.retries > 60:  # 0.3 * 1.5^60: every particle is everywhere long before
+            raise RuntimeError("the ghost region never covers the neighbours (%d retries, "
+                               "margin %g): a bug, please report" % (self.retries, self.margin))
+        self.margin = max(self.margin, 0.1) * 1.5
+
     def step(self, dt_cap):
         t0 = _time.perf_counter()
         state = (self.local.copy(), self.gid.copy())
         while not self._collective_step(dt_cap):
-            self.retries += 1
-            self.margin *= 1.5
+            self._widen()
             self.local, self.gid = state
             self._build()
         self._sync_clock()
         if self.ctx is not None:
-            self.local = self._pack(self.ctx, _STATE, np.arange(self.nloc))
+            self.local = self.ctx.ghost_pack("state", np.arange(self.nloc))
+            op = self.off["pos"]
+            dx = self.local[:, op:op + 3] - self.x0
+            for a in range(self.dim):
+                if self.periodic[a]:
+                    dx[:, a] -= self.blen[a] * np.round(dx[:, a] / self.blen[a])
+            ext = self.boxes[:, 1, :self.dim] - self.boxes[:, 0, :self.dim]
+            ext = ext[np.isfinite(ext) & (ext > 0)]
+            if ext.size and self.nloc:
+                drift = np.sqrt((dx[:, :self.dim] ** 2).sum(axis=1)).max()
+                self.max_cross = max(self.max_cross, float(drift / ext.min()))
         self._migrate()
         self._build()
         self.timing["step"] += _time.perf_counter() - t0
@@ -494,26 +481,31 @@ class MPIRun:
         MPI = self.MPI
         while True:
             self._short = False
-            rc = 0
+            rc, msg = 0, ""
             st = self._exchange(_DENS, 0, None)
             if self.ctx is not None and not st:
-                rc = lib.disph_compute_density(self.ctx._p())
+                try:
+                    self.ctx.compute_density()
+                except DisphError as e:
+                    rc, msg = e.code, str(e)
             st = self._exchange(_FORCE, rc, None)
             if self._allreduce(self._short, MPI.LOR):
-                self.retries += 1
-                self.margin *= 1.5
+                self._widen()
                 self._build()
                 continue
             if self.ctx is not None and not st:
-                rc = lib.disph_compute_forces(self.ctx._p())
-            rcs = self._allgather((rc, cstr(lib.disph_ctx_last_error(self.ctx._p())) if self.ctx else ""))
+                try:
+                    self.ctx.compute_forces()
+                except DisphError as e:
+                    rc, msg = e.code, str(e)
+            rcs = self._allgather((rc, msg))
             bad = [(r, c, m) for r, (c, m) in enumerate(rcs) if c]
             if bad:
                 from .errors import error_for
 
                 raise error_for(bad[0][1], "opening passes (rank %d): %s" % (bad[0][0], bad[0][2]))
             break
-        self.local = self._pack(self.ctx, _STATE, np.arange(self.nloc)) if self.ctx else self.local
+        self.local = self.ctx.ghost_pack("state", np.arange(self.nloc)) if self.ctx else self.local
         self._build()  # the records are now current: the first step needs no opening pass
 
     def conserved(self):
@@ -564,11 +556,13 @@ class MPIRun:
     def _tol(t):
         return 1e-12 * max(1.0, abs(t))
 
-    def run(self, progress=False):
+    def run(self, progress=False, callback=None, opened=False):
         """Step to t_end with the serial driver's dt caps (output times hit
-        exactly), writing snapshots and conserved.csv on rank 0."""
+        exactly), writing snapshots and conserved.csv on rank 0; callback(run)
+        after every step (on every rank).  opened: open() was called."""
         t_start = _time.perf_counter()
-        self.open()
+        if not opened:
+            self.open()
         self.history.append(self.conserved())
         writer = fh = None
         if self.out_dir is not None and self.rank == 0:
@@ -594,6 +588,8 @@ class MPIRun:
                     row = self.conserved()
                     self.history.append(row)
                     log(row)
+                    if callback is not None:
+                        callback(self)
                     if progress and self.rank == 0 and self.steps % 50 == 0:
                         print("step %d t = %.6g (retries %d)" % (self.steps, self.time, self.retries),
                               flush=True)

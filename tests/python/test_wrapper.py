@@ -94,6 +94,18 @@ def test_every_cdef_function_is_reached_at_run_time(lattice2d, monkeypatch):
     ctx.load_checkpoint(ctx.checkpoint())
     ctx.set_clock(time=1.0, steps=3)
     ctx.interpolate(np.array([[0.5, 0.5]]), np.ones(len(lattice2d["u"])))
+    # ghosts (disph.mpi): the last 3 particles are ghosts, records round trip
+    n = len(lattice2d["u"])
+    ctx.set_nghost(3)
+    assert ctx.ghost_fields("density")[0] == "pos"
+    assert ctx.ghost_record_offset("state", "pos") == 1
+    st = ctx.ghost_pack("state", np.arange(n))
+    ctx.ghost_unpack("state", np.arange(n), st)
+    rec = ctx.ghost_pack("density", [n - 1])
+    ctx.ghost_unpack("density", [n - 1], rec)
+    assert ctx.ghost_record_size("density") == rec.shape[1]
+    ctx.set_exchange(lambda stage, status, value: 0)
+    ctx.set_exchange(None)
     disph.kernels.W(0.1, 0.2, "cubic", 2), disph.kernels.default_ngb("cubic", 2)
     ctx.close()
     missing = sorted(set(disph.CDEF_FUNCTIONS) - called)

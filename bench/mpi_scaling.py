@@ -12,7 +12,8 @@ is shared with other jobs, so the times carry their load):
   strong scaling at n = 20^3 = 8000 particles, weak scaling at n = 16^3 =
   4096 (1 rank) against 20^3 = 8000 (2 ranks, 4000 per rank).
 
-Per run: wall seconds per step (after the opening passes), the share spent
+Each configuration runs --repeat times (default 3) and the fastest is
+kept.  Per run: wall seconds per step (after the opening passes), the share spent
 in MPI calls (alltoall(v), allreduce, allgather: the exchanges, the global
 dt and the checks, including the wait for the slower rank), the share in
 rebuilding the contexts (migration, ghost choice, set_particles + the STATE
@@ -46,7 +47,7 @@ def job(n, steps, out):
         run.timing[k] = 0.0 if k != "steps" else 0
     t0 = time.perf_counter()
     for _ in range(steps):
-        run.step(np.inf)
+        run.step(1.0)
     wall = time.perf_counter() - t0
     t = run.comm.gather(dict(run.timing), root=0)
     if run.rank == 0:
@@ -72,7 +73,7 @@ def serial(n, steps, threads):
     sim.ctx.forces()
     t0 = time.perf_counter()
     for _ in range(steps):
-        sim.ctx.step(np.inf)
+        sim.ctx.step(1.0)
     wall = time.perf_counter() - t0
     sim.close()
     return dict(ranks=0, threads=threads, n=n ** 3, steps=steps, wall=wall, comm=0.0, rebuild=0.0,
@@ -80,8 +81,10 @@ def serial(n, steps, threads):
 
 
 def mpirun(P, n, steps, tmp):
+    # yield_when_idle: a rank waiting in MPI yields its core instead of
+    # polling (this shared 2-core machine: the step time halves with it)
     env = dict(os.environ, OMP_NUM_THREADS="1", OMPI_ALLOW_RUN_AS_ROOT="1",
-               OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
+               OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1", OMPI_MCA_mpi_yield_when_idle="1")
     out = os.path.join(tmp, "mpi_%d_%d.json" % (P, n))
     subprocess.run(["mpirun", "--oversubscribe", "-n", str(P), sys.executable, __file__, "--job",
                     str(n), str(steps), out], env=env, check=True)
@@ -96,17 +99,19 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--out", default=os.path.join(ROOT, "report", "mpi"))
     ap.add_argument("--steps", type=int, default=20)
+    ap.add_argument("--repeat", type=int, default=3, help="best of this many runs each")
     a = ap.parse_args()
     os.makedirs(a.out, exist_ok=True)
     rows = []
-    for n, kind in ((16, "weak (1 rank)"), (20, "strong / weak (2 ranks)")):
+    best = lambda runs: min(runs, key=lambda r: r["wall"])  # noqa: E731 (a shared machine)
+    for n in (16, 20):
         for threads in (1, 2):
-            r = serial(n, a.steps, threads)
+            r = best([serial(n, a.steps, threads) for _ in range(a.repeat)])
             r["kind"] = "serial, %d thread%s" % (threads, "s" if threads > 1 else "")
             rows.append(r)
             print(r, flush=True)
     for P, n in ((1, 16), (1, 20), (2, 20)):
-        r = mpirun(P, n, a.steps, a.out)
+        r = best([mpirun(P, n, a.steps, a.out) for _ in range(a.repeat)])
         r["kind"] = "mpi"
         r["threads"] = 1
         rows.append(r)

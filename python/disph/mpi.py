@@ -451,6 +451,10 @@ class MPIRun:
         self.margin = max(self.margin, 0.1) * 1.5
 
     def step(self, dt_cap):
+        """One step on every rank (call it on all of them with the same dt_cap)."""
+        dt_cap = float(dt_cap)
+        if not (dt_cap > 0 and math.isfinite(dt_cap)):  # before any collective
+            raise ValueError("dt_cap = %r must be finite and > 0" % dt_cap)
         t0 = _time.perf_counter()
         state = (self.local.copy(), self.gid.copy())
         while not self._collective_step(dt_cap):

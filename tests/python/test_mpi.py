@@ -48,7 +48,8 @@ needs_mpi = [
 def _run_job(case, ranks, tmp_path, weights=None):
     out = str(tmp_path / ("%s_%d.npz" % (case, ranks)))
     env = dict(os.environ, OMP_NUM_THREADS="1", OMPI_ALLOW_RUN_AS_ROOT="1",
-               OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1", OMPI_MCA_rmaps_base_oversubscribe="1")
+               OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1", OMPI_MCA_rmaps_base_oversubscribe="1",
+               OMPI_MCA_mpi_yield_when_idle="1")
     cmd = [mpirun, "-n", str(ranks)]
     if "openmpi" in subprocess.run([mpirun, "--version"], capture_output=True,
                                    text=True).stdout.lower() + "open mpi":

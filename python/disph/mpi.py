@@ -170,7 +170,8 @@ class MPIRun:
 
     def __init__(self, scene, *, scheme="disph", kernel="cubic", threads=0, out_dir=None,
                  output_times=None, t_end=None, dt_max=math.inf, params=None, comm=None,
-                 margin=0.3, rank_weights=None, units=None, snapshots=True, **more_params):
+                 margin=0.3, rank_weights=None, units=None, snapshots=True, rebuild="auto",
+                 **more_params):
         MPI = import_mpi()
         self.MPI = MPI
         self.comm = comm if comm is not None else MPI.COMM_WORLD
@@ -185,6 +186,12 @@ class MPIRun:
         self.margin = float(margin)
         self.retries = 0
         self.max_cross = 0.0  # the largest drift in one step over the narrowest domain
+        if rebuild not in ("auto", "always"):
+            raise ValueError("rebuild must be 'auto' or 'always', got %r" % (rebuild,))
+        self.rebuild = rebuild
+        self.rebuilds = 0
+        self.migrated = 0  # particles this rank sent to a new owner
+        self._fresh = True
         over = dict(params or {})
         over.update(more_params)
         # the whole initial state on every rank (deterministic scenes)
@@ -264,6 +271,7 @@ class MPIRun:
         """Move the local records whose particle left the domain."""
         pos = self.local[:, self.off["pos"]:self.off["pos"] + 3]
         dest = owner(self.tree, pos)
+        self.migrated += int((dest != self.rank).sum())
         send = [self.local[dest == r] for r in range(self.size)]
         gsend = [self.gid[dest == r].astype(float)[:, None] for r in range(self.size)]
         rec, _ = self._alltoallv(send, self.rs)
@@ -356,13 +364,15 @@ class MPIRun:
             self.ctx.ghost_unpack(pass_, np.arange(self.nloc, self.nloc + self.ng), rec)
         return 0
 
-    def _covered(self):
+    def _covered(self, ahead=0.0):
         """After the density pass: is every pair within max(2h_i, 2h_j) (5%
         slack for the h iteration) between a local particle and a particle
         elsewhere present?  A particle j that rank r does not hold is at
         least D[j, r] from r's box at the step's start, so at least
         D - d_j - e_r from r's particles now (d_j its drift, e_r how far r's
-        particles are outside r's box)."""
+        particles are outside r's box).  ahead: a drift to allow on top
+        (the largest over the ranks counts), to ask whether the next step
+        will still be covered."""
         MPI = self.MPI
         if self.ctx is not None and self.nloc:
             r = self.ctx.ghost_pack("density", np.arange(self.nloc))
@@ -376,14 +386,15 @@ class MPIRun:
                     dx[:, a] -= L * np.round(dx[:, a] / L)
             drift = np.sqrt((dx[:, :self.dim] ** 2).sum(axis=1))
             out = box_distance(x, self.boxes[self.rank], self.dim, self.periodic, self.blo, self.blen)
-            mine = (float(h.max()), float(out.max()))
+            mine = (float(h.max()), float(out.max()), float(ahead))
         else:
-            mine = (0.0, 0.0)
+            mine = (0.0, 0.0, float(ahead))
         allv = np.array(self._allgather(mine))
         ok = True
         if self.ctx is not None and self.nloc:
             H, e = allv[:, 0], allv[:, 1]
-            need = np.maximum(2.1 * H[None, :], 2.1 * h[:, None]) + drift[:, None] + e[None, :]
+            need = (np.maximum(2.1 * H[None, :], 2.1 * h[:, None]) + drift[:, None] + e[None, :]
+                    + 2.0 * allv[:, 2].max())
             bad = (~self.sent) & (self.D < need) & self.nonempty[None, :]
             bad[:, self.rank] = False
             ok = not bad.any()
@@ -456,26 +467,39 @@ class MPIRun:
         if not (dt_cap > 0 and math.isfinite(dt_cap)):  # before any collective
             raise ValueError("dt_cap = %r must be finite and > 0" % dt_cap)
         t0 = _time.perf_counter()
+        if self.ctx is not None and not self._fresh:  # the state to retake a step from
+            self.local = self.ctx.ghost_pack("state", np.arange(self.nloc))
         state = (self.local.copy(), self.gid.copy())
+        op = self.off["pos"]
+        xprev = self.local[:, op:op + 3].copy()
         while not self._collective_step(dt_cap):
             self._widen()
             self.local, self.gid = state
             self._build()
         self._sync_clock()
-        if self.ctx is not None:
-            self.local = self.ctx.ghost_pack("state", np.arange(self.nloc))
-            op = self.off["pos"]
-            dx = self.local[:, op:op + 3] - self.x0
+        self.valid, self._fresh = True, False
+        step_drift = 0.0
+        if self.ctx is not None and self.nloc:
+            x = self.ctx.ghost_pack("density", np.arange(self.nloc))
+            po = self.ctx.ghost_record_offset("density", "pos")
+            dx = x[:, po:po + 3] - xprev
             for a in range(self.dim):
                 if self.periodic[a]:
                     dx[:, a] -= self.blen[a] * np.round(dx[:, a] / self.blen[a])
+            step_drift = float(np.sqrt((dx[:, :self.dim] ** 2).sum(axis=1)).max())
             ext = self.boxes[:, 1, :self.dim] - self.boxes[:, 0, :self.dim]
             ext = ext[np.isfinite(ext) & (ext > 0)]
-            if ext.size and self.nloc:
-                drift = np.sqrt((dx[:, :self.dim] ** 2).sum(axis=1)).max()
-                self.max_cross = max(self.max_cross, float(drift / ext.min()))
-        self._migrate()
-        self._build()
+            if ext.size:
+                self.max_cross = max(self.max_cross, step_drift / float(ext.min()))
+        # a new decomposition (migration, ghosts, contexts) when the next step
+        # might not be covered any more, or always
+        if self.rebuild == "always" or not self._covered(ahead=step_drift):
+            if self.ctx is not None:
+                self.local = self.ctx.ghost_pack("state", np.arange(self.nloc))
+            self._migrate()
+            self._build()
+            self._fresh = True
+            self.rebuilds += 1
         self.timing["step"] += _time.perf_counter() - t0
         self.timing["steps"] += 1
 

@@ -45,8 +45,8 @@ needs_mpi = [
 ]
 
 
-def _run_job(case, ranks, tmp_path, weights=None):
-    out = str(tmp_path / ("%s_%d.npz" % (case, ranks)))
+def _run_job(case, ranks, tmp_path, weights=None, rebuild="auto"):
+    out = str(tmp_path / ("%s_%d_%s.npz" % (case, ranks, rebuild)))
     env = dict(os.environ, OMP_NUM_THREADS="1", OMPI_ALLOW_RUN_AS_ROOT="1",
                OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1", OMPI_MCA_rmaps_base_oversubscribe="1",
                OMPI_MCA_mpi_yield_when_idle="1")
@@ -57,6 +57,7 @@ def _run_job(case, ranks, tmp_path, weights=None):
     cmd += [sys.executable, os.path.join(HERE, "mpi_job.py"), case, out]
     if weights:
         cmd += ["--weights", ",".join(str(w) for w in weights)]
+    cmd += ["--rebuild", rebuild]
     p = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=240)
     assert p.returncode == 0, "mpirun failed:\n%s\n%s" % (p.stdout[-3000:], p.stderr[-3000:])
     return dict(np.load(out))
@@ -168,14 +169,26 @@ def test_equals_serial(case, ranks, tmp_path):
             pytest.skip(m.kwargs["reason"])
     d = _run_job(case, ranks, tmp_path)
     e0, e1, em, es = _compare(case, d, "%s on %d ranks" % (case, ranks))
-    print("%s %d ranks: acc %.1e / %.1e, error %.10g (serial %.10g), retries %d" % (
-        case, ranks, e0, e1, em, es, int(d["retries"])))
+    print("%s %d ranks: acc %.1e / %.1e, error %.10g (serial %.10g), retries %d, rebuilds %d "
+          "in %d steps" % (case, ranks, e0, e1, em, es, int(d["retries"]), int(d["rebuilds"]),
+                           len(d["h_step"]) - 1))
 
 
 def _skip_without_mpi():
     for m in needs_mpi:
         if m.args[0]:
             pytest.skip(m.kwargs["reason"])
+
+
+@pytest.mark.parametrize("case", ["sod", "sedov"])
+def test_migration_every_step(case, tmp_path):
+    """rebuild='always': migration, new ghosts and new contexts after every
+    step (the default rebuilds only when the next step might not be
+    covered) give the same answer."""
+    _skip_without_mpi()
+    d = _run_job(case, 4, tmp_path, rebuild="always")
+    _compare(case, d, "%s, rebuilt every step" % case)
+    assert int(d["rebuilds"]) == len(d["h_step"]) - 1
 
 
 @pytest.mark.parametrize("ranks", [2, 4])
@@ -191,11 +204,16 @@ def test_crossing_several_domains_in_one_step(tmp_path):
     _skip_without_mpi()
     import mpi_cases
 
-    d = _run_job("fast", 4, tmp_path)
-    _compare("fast", d, "fast flow on 4 ranks")
     dt = np.diff(_serial("fast")["h"]["time"])
     assert mpi_cases.FAST_V * dt.max() / 0.25 > 2.0  # two domain widths in one step
-    assert int(d["retries"]) > 0  # the ghost region had to grow with the drift
+    n = len(_serial("fast")["f"]["mass"])
+    for rebuild in ("auto", "always"):
+        d = _run_job("fast", 4, tmp_path, rebuild=rebuild)
+        _compare("fast", d, "fast flow on 4 ranks, rebuild %s" % rebuild)
+        assert int(d["retries"]) > 0  # the ghost region had to grow with the drift
+    # rebuilt every step: most particles change their owner at every step
+    # (measured 6910 moves of 450 particles in 19 steps)
+    assert int(d["migrated"]) >= n * len(dt) / 2
 
 
 def test_empty_rank(tmp_path):

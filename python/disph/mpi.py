@@ -25,10 +25,13 @@ exchange function of this module at its fixed points:
 
 A step whose ghost region turned out too small is undone on every rank and
 taken again from the same state with a margin 1.5x larger (counted in
-``retries``).  After each step the particles that left their domain move
-to their new owner with their whole state (``DISPH_GHOST_STATE`` records,
-including the forces that open the next step), and the ghosts are chosen
-again, so a run is the serial run up to the order of the neighbour sums.
+``retries``).  When the next step might not be covered any more (the same
+test with the last step's drift added; or after every step with
+``rebuild="always"``), the particles that left their domain move to their
+new owner with their whole state (``DISPH_GHOST_STATE`` records, including
+the forces that open the next step), the ghosts are chosen again and the
+contexts rebuilt (counted in ``rebuilds``).  A run is the serial run up to
+the order of the neighbour sums.
 
 Snapshots are gathered to rank 0 and written there in the serial layout
 (``snapshot_NNNN.hdf5``, particles in the serial order; no checkpoint is

@@ -668,7 +668,9 @@ DISPH_API int disph_checkpoint_load(disph_ctx *ctx, const void *buf, size_t size
 /** disph_ctx_set_nghost() : the last nghost particles (caller order
  *  [n - nghost, n)) are ghosts from now on (0: none); at least one particle
  *  must stay local.  Replaces the active list (the locals are active) and
- *  invalidates the results.  disph_set_particles() resets it to 0.  With
+ *  invalidates the results.  disph_set_particles() resets it to 0; a
+ *  checkpoint does not keep it (a loaded context holds the ghosts as
+ *  inactive particles: set the count again).  With
  *  ghosts, disph_step needs DISPH_TIMESTEPS_GLOBAL (individual time steps
  *  across processes would need an exchange per substep: DISPH_ERR_UNSUPPORTED).
  *  Since 0.3 */
@@ -700,7 +702,10 @@ DISPH_API int disph_ghost_pack(const disph_ctx *ctx, int pass, size_t nidx, cons
  *  whole state is replaced and the results are current if they were for
  *  every record (the caller vouches that the records come from contexts
  *  with ctx's parameters).  Values are checked like disph_set_field (and
- *  NaN/inf anywhere); on failure nothing is written.  Since 0.3 */
+ *  NaN/inf anywhere; a STATE record's results by their rules only where
+ *  its validity word says they are current); on failure nothing is written
+ *  (a STATE unpack that runs out of memory rebuilding the cells has written
+ *  the records and leaves the results stale).  Since 0.3 */
 DISPH_API int disph_ghost_unpack(disph_ctx *ctx, int pass, size_t nidx, const size_t *idx,
                                  const double *buf);
 /** disph_ghost_record_offset() : where field `field` starts inside a record

@@ -239,14 +239,14 @@ static int unpack_state(disph_ctx *ctx, size_t nidx, const size_t *idx, const do
     }
     all &= (unsigned)w;
     const double *o = r + 1;
+  /* state fields by their rule (Z only when set), results by theirs when
+   * the record says they are current, everything else finite */
 #define CHECK_D(m, nc, id, name, kind, check)                                           \
   for (int c = 0; c < (nc) && !rc; c++, o++) {                                         \
     const int fid = (id) >= 0 ? (id) : DISPH_FIELD_DIVV; /* internal: finite */        \
-    if (fid == DISPH_FIELD_Z && !((unsigned)w & 4)) {                                   \
-      if (!isfinite(*o)) rc = check_value(ctx, a, DISPH_FIELD_DIVV, c, *o);             \
-    } else if (KIND_##kind == 1 || !isfinite(*o)) {                                     \
-      rc = check_value(ctx, a, KIND_##kind == 1 ? fid : DISPH_FIELD_DIVV, c, *o);       \
-    }                                                                                   \
+    const int cur = KIND_##kind == 1 ? !(fid == DISPH_FIELD_Z && !((unsigned)w & 4))    \
+                                     : ((unsigned)w & (KIND_##kind == 2 ? 1u : 2u)) != 0; \
+    rc = check_value(ctx, a, cur ? fid : DISPH_FIELD_DIVV, c, *o);                      \
   }
     enum { KIND_STATE = 1, KIND_DENS = 2, KIND_FORCE = 3 };
     DISPH_DOUBLE_ARRAYS(CHECK_D)

@@ -170,6 +170,7 @@ typedef struct hstate {
   int dim;                   /* DIM at the last successful set_particles */
   unsigned char act[NMAX];   /* 1 if active (all when nact == 0) */
   size_t nact;
+  size_t ng;                 /* ghosts: the last ng particles (disph_ctx_set_nghost) */
   unsigned wild;             /* how often values are drawn from any_double */
   uint64_t callback_mats;    /* materials whose EOS is the callback */
 } hstate;
@@ -465,6 +466,7 @@ static int call_set_particles(hstate *s, rd *r) {
     s->n = p.n;
     s->dim = dim;
     s->nact = 0;
+    s->ng = 0;
     memset(s->act, 1, sizeof s->act);
   } else {
     compare_snap(s, &sn, "set_particles", ALL_STATE, 1);
@@ -490,7 +492,7 @@ static double param_value(rd *r, int p) {
   disph_param_default(p, &def);
   switch (pick(r, 8)) {
   case 0: return def;
-  case 1: case 2: return PARAM_TYPICAL[p] != 0 ? PARAM_TYPICAL[p] * (0.5 + unit(r)) : def;
+  case 1: case 2: return p < NPARAM && PARAM_TYPICAL[p] != 0 ? PARAM_TYPICAL[p] * (0.5 + unit(r)) : def;
   case 3: case 4: {
     const double v = lo + (hi - lo) * unit(r);
     if (isint) return floor(v + 0.5 > hi ? hi : v + 0.5);
@@ -626,6 +628,10 @@ static int call_set_active(hstate *s, rd *r) {
     s->nact = na;
     memset(s->act, na ? 0 : 1, sizeof s->act);
     for (size_t a = 0; a < na; a++) s->act[idx[a]] = 1;
+    if (!na && s->ng) { /* "all" with ghosts: every local particle */
+      s->nact = s->n - s->ng;
+      for (size_t i = s->nact; i < s->n; i++) s->act[i] = 0;
+    }
   } else {
     compare_snap(s, &sn, "set_active", ALL_STATE, 1);
   }
@@ -714,6 +720,85 @@ static int call_step(hstate *s, rd *r) {
   return rc;
 }
 
+/* The ghost records: a STATE round trip of every particle (now and then
+ * with one wild value: refused without a change, or accepted with finite
+ * outputs), then a ghost count with DENSITY and FORCE records of random
+ * particles written into the ghosts, and the count back to 0. */
+static void call_ghost_records(hstate *s, rd *r) {
+  if (s->n < 2) return;
+  static double rec[NMAX * 64], copy[NMAX * 64];
+  static size_t idx[NMAX], src[NMAX];
+  const int rs = disph_ghost_record_size(s->ctx, DISPH_GHOST_STATE);
+  if (rs <= 0 || rs > 64) {
+    finding("ghost_record_size(STATE) = %d", rs);
+    return;
+  }
+  for (size_t i = 0; i < s->n; i++) idx[i] = i;
+  int rc = disph_ghost_pack(s->ctx, DISPH_GHOST_STATE, s->n, idx, rec);
+  check_rc(s, "ghost_pack(STATE)", rc, 1);
+  if (rc) return;
+  if (u8(r) & 1) {
+    const size_t k = pick(r, (unsigned)(s->n * (size_t)rs));
+    rec[k] = any_double(r);
+    trace("STATE record: value %zu = %g", k, rec[k]);
+  }
+  memcpy(copy, rec, s->n * (size_t)rs * sizeof *rec);
+  snap sn;
+  take_snap(s, &sn);
+  rc = disph_ghost_unpack(s->ctx, DISPH_GHOST_STATE, s->n, idx, rec);
+  check_rc(s, "ghost_unpack(STATE)", rc, 1);
+  check_same("ghost_unpack(STATE)", "buf", rec, copy, s->n * (size_t)rs * sizeof *rec);
+  if (rc) compare_snap(s, &sn, "ghost_unpack(STATE)", ALL_STATE, 1);
+  else check_outputs(s, "ghost_unpack(STATE)");
+  /* ghosts and their records */
+  const size_t g = 1 + pick(r, (unsigned)(s->n - 1));
+  rc = disph_ctx_set_nghost(s->ctx, g);
+  check_rc(s, "set_nghost", rc, 1);
+  if (rc) return;
+  s->nact = s->n - g;
+  s->ng = g;
+  for (size_t i = 0; i < s->n; i++) s->act[i] = i < s->n - g;
+  for (int pass = 0; pass < 2; pass++) {
+    const int prs = disph_ghost_record_size(s->ctx, pass);
+    if (prs <= 0 || prs > 64) {
+      finding("ghost_record_size(%d) = %d", pass, prs);
+      break;
+    }
+    for (size_t i = 0; i < g; i++) src[i] = pick(r, (unsigned)s->n), idx[i] = s->n - g + i;
+    rc = disph_ghost_pack(s->ctx, pass, g, src, rec);
+    check_rc(s, "ghost_pack", rc, 1);
+    if (rc) continue;
+    if (u8(r) & 1) {
+      const size_t k = pick(r, (unsigned)(g * (size_t)prs));
+      rec[k] = any_double(r);
+      trace("pass %d record: value %zu = %g", pass, k, rec[k]);
+    }
+    take_snap(s, &sn);
+    rc = disph_ghost_unpack(s->ctx, pass, g, idx, rec);
+    check_rc(s, "ghost_unpack", rc, 1);
+    if (rc) compare_snap(s, &sn, "ghost_unpack", ALL_STATE, 1);
+    if (u8(r) & 1) { /* a local particle is never a record's target */
+      idx[0] = 0;
+      if (disph_ghost_unpack(s->ctx, pass, 1, idx, rec) != DISPH_ERR_INVALID_ARG)
+        finding("ghost_unpack into local particle 0 was not refused");
+    }
+  }
+  if (u8(r) & 1) {
+    if (call_density(s) == DISPH_OK) {
+      check_outputs(s, "compute_density with ghosts");
+      call_forces(s);
+    }
+  }
+  if (u8(r) & 1) { /* back to no ghosts */
+    rc = disph_ctx_set_nghost(s->ctx, 0);
+    check_rc(s, "set_nghost(0)", rc, 1);
+    if (!rc) {
+      s->nact = s->ng = 0;
+      for (size_t i = 0; i < s->n; i++) s->act[i] = 1;
+    }
+  }
+}
+
 /* Ghost density outputs (DISPH_FIELD_RHO ...) for the inactive particles, the
  * fields disph_scheme_ghost_fields names for the force pass. */
 static void call_ghosts(hstate *s, rd *r) {
@@ -723,6 +808,7 @@ static void call_ghosts(hstate *s, rd *r) {
   const int nf = disph_scheme_ghost_fields((int)sc, 1, f, 16);
   trace("ghost fields of scheme %g: %d", sc, nf);
   for (int q = 0; q < nf && q < 16; q++) call_set_field(s, r, f[q]);
+  if (u8(r) % 4 == 0) call_ghost_records(s, r);
 }
 
 static void call_eos_eval(hstate *s, rd *r) {

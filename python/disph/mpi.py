@@ -370,10 +370,10 @@ class MPIRun:
     def _covered(self, ahead=0.0):
         """After the density pass: is every pair within max(2h_i, 2h_j) (5%
         slack for the h iteration) between a local particle and a particle
-        elsewhere present?  A particle j that rank r does not hold is at
-        least D[j, r] from r's box at the step's start, so at least
-        D - d_j - e_r from r's particles now (d_j its drift, e_r how far r's
-        particles are outside r's box).  ahead: a drift to allow on top
+        elsewhere present?  A particle j that rank r does not hold was
+        D[j, r] from r's box when the ghosts were chosen, so it is at least
+        D - d_j - e_r from r's particles now (d_j its drift since then, e_r
+        how far r's particles are outside r's box).  ahead: a drift to allow on top
         (the largest over the ranks counts), to ask whether the next step
         will still be covered."""
         MPI = self.MPI

@@ -83,9 +83,10 @@ def _serial(case):
         if s.steps == 1:
             got["acc1"] = s.ctx.get("acc")
 
-    sim.ctx.density()
-    sim.ctx.forces()
-    got["acc0"] = sim.ctx.get("acc")
+    with scene.make_context(scheme=scheme, kernel=kernel, threads=1, **params) as c0:
+        c0.density()  # the opening passes, as Simulation.run makes them
+        c0.forces()
+        got["acc0"] = c0.get("acc")
     sim.run(callback=cb)
     got["f"] = snap.fields_from_context(sim.ctx)
     got["h"] = sim.history_array()
@@ -169,6 +170,11 @@ def test_equals_serial(case, ranks, tmp_path):
             pytest.skip(m.kwargs["reason"])
     d = _run_job(case, ranks, tmp_path)
     e0, e1, em, es = _compare(case, d, "%s on %d ranks" % (case, ranks))
+    if ranks == 1:  # one context as in the serial run, built from its records: bitwise
+        s = _serial(case)
+        for k in ("pos", "vel", "u", "h", "acc"):
+            np.testing.assert_array_equal(d["f_" + k], s["f"][k], err_msg="1 rank, " + k)
+        assert e0 == 0 and e1 == 0
     print("%s %d ranks: acc %.1e / %.1e, error %.10g (serial %.10g), retries %d, rebuilds %d "
           "in %d steps" % (case, ranks, e0, e1, em, es, int(d["retries"]), int(d["rebuilds"]),
                            len(d["h_step"]) - 1))

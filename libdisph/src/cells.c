@@ -17,8 +17,17 @@
 
 #include "disph_internal.h"
 
-#define DISPH_LEAF_SIZE 8
-#define DISPH_GROUP_SIZE 64
+/* Leaves of at most 32 (average ~18) and groups of at most 512 particles:
+ * with leaves of 8 (average 4.5 on a perturbed lattice) the cell walks and
+ * the candidate gathering took ~35% of a step, against ~10% now; the longer
+ * candidate lists cost less (vectorised scans, scan.c).  Measured on
+ * bench_step's Sod case: 2.9 -> 2.2 us per particle-step. */
+#ifndef DISPH_LEAF_SIZE
+#define DISPH_LEAF_SIZE 32
+#endif
+#ifndef DISPH_GROUP_SIZE
+#define DISPH_GROUP_SIZE 512
+#endif
 #define KEY_BITS 21
 
 /* Spread the low 21 bits of x so that they occupy every third bit. */

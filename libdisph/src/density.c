@@ -77,26 +77,9 @@ static int build_list(scratch *s, const disph_cand *b, const double *xi, double 
   int *restrict il = s->ix;
   int nl = 0;
   for (int base = 0; base < nb; base += 64) {
-    const int end = base + 64 < nb ? base + 64 : nb;
-    uint64_t word = 0;
-#ifdef DISPH_SIMD
-    for (int m = base; m < end; m += 2) {
-      disph_v2d dx, dy, dz;
-      DISPH_V2_LOAD(dx, bx + m);
-      DISPH_V2_LOAD(dy, by + m);
-      DISPH_V2_LOAD(dz, bz + m);
-      dx -= x0, dy -= y0, dz -= z0;
-      const disph_v2d q = dx * dx + dy * dy + dz * dz;
-      DISPH_V2_STORE(d2 + m, q);
-      word |= (uint64_t)disph_v2_ltbits(q, DISPH_V2_SET1(R2)) << (m - base);
-    }
-#else
-    for (int m = base; m < end; m++) {
-      const double dx = bx[m] - x0, dy = by[m] - y0, dz = bz[m] - z0;
-      d2[m] = dx * dx + dy * dy + dz * dz;
-      word |= (uint64_t)(d2[m] < R2) << (m - base);
-    }
-#endif
+    const int cnt = nb - base < 64 ? nb - base : 64;
+    const uint64_t word =
+        disph_scan_r(bx + base, by + base, bz + base, cnt, x0, y0, z0, R2, d2 + base);
     nl = disph_mask_append(word, base, d2, rl, il, nl);
   }
   int nlp = nl;

@@ -231,6 +231,22 @@ static inline int disph_mask_append(uint64_t word, int base, const double *restr
   return nl;
 }
 
+/* scan.c: squared distances from (x0, y0, z0) to cnt <= 64 candidates into
+ * d2, and the mask of those inside: bit m = d2[m] < R2 (scan_r), or
+ * 0 < d2[m] < max(Hi2, H2[m]) (scan_f).  The variant (portable, AVX2,
+ * AVX-512F) is chosen at load time from the CPU; every variant gives the
+ * same bits.  disph_scan_set_level(0 portable, 1 AVX2, 2 AVX-512F; capped by
+ * the CPU) returns the level set (the tests compare them). */
+typedef uint64_t (*disph_scan_r_fn)(const double *bx, const double *by, const double *bz, int cnt,
+                                    double x0, double y0, double z0, double R2, double *d2);
+typedef uint64_t (*disph_scan_f_fn)(const double *bx, const double *by, const double *bz,
+                                    const double *H2, int cnt, double x0, double y0, double z0,
+                                    double Hi2, double *d2);
+extern disph_scan_r_fn disph_scan_r;
+extern disph_scan_f_fn disph_scan_f;
+int disph_scan_set_level(int level);
+int disph_scan_get_level(void);
+
 /* Squared distance from point x to the (shifted) box of range r; unused
  * axes are 0 for particles and boxes alike. */
 static inline double disph_range_dist2(const disph_range *r, const double *x) {

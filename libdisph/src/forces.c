@@ -78,30 +78,9 @@ static int force_list(const disph_cand *b, double x0, double y0, double z0, doub
   int *restrict il = l->ix;
   int nl = 0;
   for (int base = 0; base < nb; base += 64) {
-    const int end = base + 64 < nb ? base + 64 : nb;
-    uint64_t word = 0;
-#ifdef DISPH_SIMD
-    for (int m = base; m < end; m += 2) {
-      disph_v2d dx, dy, dz, hj2;
-      DISPH_V2_LOAD(dx, bx + m);
-      DISPH_V2_LOAD(dy, by + m);
-      DISPH_V2_LOAD(dz, bz + m);
-      DISPH_V2_LOAD(hj2, H2 + m);
-      dx -= x0, dy -= y0, dz -= z0;
-      const disph_v2d q = dx * dx + dy * dy + dz * dz;
-      DISPH_V2_STORE(d2 + m, q);
-      const unsigned in = (disph_v2_ltbits(q, DISPH_V2_SET1(Hi2)) | disph_v2_ltbits(q, hj2)) &
-                          disph_v2_ltbits(DISPH_V2_SET1(0.0), q);
-      word |= (uint64_t)in << (m - base);
-    }
-#else
-    for (int m = base; m < end; m++) {
-      const double dx = bx[m] - x0, dy = by[m] - y0, dz = bz[m] - z0;
-      const double q = dx * dx + dy * dy + dz * dz;
-      d2[m] = q;
-      word |= (uint64_t)(((q < Hi2) | (q < H2[m])) & (q > 0.0)) << (m - base);
-    }
-#endif
+    const int cnt = nb - base < 64 ? nb - base : 64;
+    const uint64_t word =
+        disph_scan_f(bx + base, by + base, bz + base, H2 + base, cnt, x0, y0, z0, Hi2, d2 + base);
     nl = disph_mask_append(word, base, d2, rl, il, nl);
   }
   *nlp = nl;

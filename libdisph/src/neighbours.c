@@ -28,7 +28,7 @@ int disph_ngb_run(const disph_ctx *ctx, const disph_ngb_loop *lp) {
     memset(&cb, 0, sizeof cb);
     void *tls = lp->tls_size ? disph_calloc(1, lp->tls_size) : NULL;
     int fail = lp->tls_size && !tls;
-#pragma omp for schedule(dynamic, 4)
+#pragma omp for schedule(dynamic, 1)
     for (int l = 0; l < ctx->tree.ngroups; l++) {
       if (fail) continue;
       const int gi = ctx->tree.groups[l];

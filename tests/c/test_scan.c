@@ -1,0 +1,140 @@
+/* test_scan.c -- the candidate scans (scan.c): every instruction-set variant
+ * (portable, AVX2, AVX-512F where the CPU has them) against a plain scalar
+ * reference written here, bit for bit: the squared distances and the masks,
+ * for every run length 0 .. 64 (the vector tails), with candidates exactly on
+ * the radius, at zero distance, at infinity (the padding) and NaN.  A
+ * variant that fused a multiply-add, reordered the sum or lost a tail lane
+ * would differ.  Then a 3D scene run with each variant gives the same bits. */
+#include <math.h>
+#include <stdint.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "disph_internal.h"
+#include "testlib.h"
+
+static double urand(unsigned long long *s) {
+  *s = *s * 6364136223846793005ULL + 1442695040888963407ULL;
+  return (double)(*s >> 11) / 9007199254740992.0;
+}
+
+static uint64_t ref_r(const double *bx, const double *by, const double *bz, int cnt, double x0,
+                      double y0, double z0, double R2, double *d2) {
+  uint64_t w = 0;
+  for (int m = 0; m < cnt; m++) {
+    volatile double dx = bx[m] - x0, dy = by[m] - y0, dz = bz[m] - z0;
+    volatile double a = dx * dx, b = dy * dy, c = dz * dz;
+    volatile double ab = a + b;
+    d2[m] = ab + c;
+    if (d2[m] < R2) w |= 1ULL << m;
+  }
+  return w;
+}
+
+static uint64_t ref_f(const double *bx, const double *by, const double *bz, const double *H2,
+                      int cnt, double x0, double y0, double z0, double Hi2, double *d2) {
+  uint64_t w = 0;
+  for (int m = 0; m < cnt; m++) {
+    volatile double dx = bx[m] - x0, dy = by[m] - y0, dz = bz[m] - z0;
+    volatile double a = dx * dx, b = dy * dy, c = dz * dz;
+    volatile double ab = a + b;
+    d2[m] = ab + c;
+    if ((d2[m] < Hi2 || d2[m] < H2[m]) && d2[m] > 0.0) w |= 1ULL << m;
+  }
+  return w;
+}
+
+enum { NB = 64 };
+
+static void scans(int level) {
+  unsigned long long seed = 77;
+  double bx[NB], by[NB], bz[NB], H2[NB], d2[NB], e2[NB];
+  for (int trial = 0; trial < 400; trial++) {
+    const double x0 = urand(&seed), y0 = urand(&seed), z0 = urand(&seed);
+    const double R2 = 0.1 + 0.2 * urand(&seed);
+    for (int m = 0; m < NB; m++) {
+      bx[m] = x0 + (urand(&seed) - 0.5) * 1.3;
+      by[m] = y0 + (urand(&seed) - 0.5) * 1.3;
+      bz[m] = z0 + (urand(&seed) - 0.5) * 1.3;
+      H2[m] = 0.3 * urand(&seed);
+      const int sp = (int)(urand(&seed) * 10);
+      if (sp == 0) bx[m] = x0, by[m] = y0, bz[m] = z0;                 /* r = 0 */
+      if (sp == 1) bx[m] = by[m] = bz[m] = INFINITY;                   /* padding */
+      if (sp == 2) bx[m] = x0 + 0.5, by[m] = y0, bz[m] = z0, H2[m] = 0.25; /* on the radius */
+      if (sp == 3 && trial % 7 == 0) by[m] = NAN;
+    }
+    for (int cnt = 0; cnt <= NB; cnt++) {
+      for (int m = 0; m < NB; m++) d2[m] = e2[m] = -1.0;
+      const uint64_t a = ref_r(bx, by, bz, cnt, x0, y0, z0, R2, e2);
+      const uint64_t b = disph_scan_r(bx, by, bz, cnt, x0, y0, z0, R2, d2);
+      CHECK(a == b, "level %d scan_r trial %d cnt %d: mask %llx, reference %llx", level, trial,
+            cnt, (unsigned long long)b, (unsigned long long)a);
+      CHECK(!memcmp(d2, e2, sizeof d2), "level %d scan_r trial %d cnt %d: distances differ",
+            level, trial, cnt);
+      const double Hi2 = trial % 3 == 0 ? 0.25 : R2;
+      for (int m = 0; m < NB; m++) d2[m] = e2[m] = -1.0;
+      const uint64_t c = ref_f(bx, by, bz, H2, cnt, x0, y0, z0, Hi2, e2);
+      const uint64_t d = disph_scan_f(bx, by, bz, H2, cnt, x0, y0, z0, Hi2, d2);
+      CHECK(c == d, "level %d scan_f trial %d cnt %d: mask %llx, reference %llx", level, trial,
+            cnt, (unsigned long long)d, (unsigned long long)c);
+      CHECK(!memcmp(d2, e2, sizeof d2), "level %d scan_f trial %d cnt %d: distances differ",
+            level, trial, cnt);
+    }
+  }
+}
+
+/* a perturbed periodic lattice, density + forces: acc, dudt, h, rho */
+static void scene(double *out, size_t n, int side) {
+  disph_ctx *ctx = disph_ctx_create();
+  double *pos = malloc(3 * n * sizeof *pos), *m = malloc(n * sizeof *m), *u = malloc(n * sizeof *u),
+         *h = malloc(n * sizeof *h), *vel = malloc(3 * n * sizeof *vel);
+  unsigned long long seed = 5;
+  size_t p = 0;
+  for (int i = 0; i < side; i++)
+    for (int j = 0; j < side; j++)
+      for (int k = 0; k < side; k++, p++) {
+        const int ijk[3] = {i, j, k};
+        for (int d = 0; d < 3; d++) {
+          pos[3 * p + d] = (ijk[d] + 0.5 + 0.3 * (urand(&seed) - 0.5)) / side;
+          vel[3 * p + d] = urand(&seed) - 0.5;
+        }
+        m[p] = 1.0 / (double)n, u[p] = 1.0 + urand(&seed), h[p] = 1.2 / side;
+      }
+  disph_ctx_set_param(ctx, DISPH_PARAM_DIM, 3);
+  disph_ctx_set_param(ctx, DISPH_PARAM_AV_BALSARA, 1);
+  for (int d = 0; d < 3; d++) {
+    disph_ctx_set_param(ctx, DISPH_PARAM_PERIODIC_X + d, 1);
+    disph_ctx_set_param(ctx, DISPH_PARAM_BOX_MIN_X + d, 0.0);
+    disph_ctx_set_param(ctx, DISPH_PARAM_BOX_MAX_X + d, 1.0);
+  }
+  int rc = disph_set_particles(ctx, n, pos, vel, m, u, h);
+  if (!rc) rc = disph_compute_density(ctx);
+  if (!rc) rc = disph_compute_forces(ctx);
+  CHECK(rc == 0, "scene: %s", disph_ctx_last_error(ctx));
+  disph_get_field(ctx, DISPH_FIELD_ACC, n, out);
+  disph_get_field(ctx, DISPH_FIELD_DUDT, n, out + 3 * n);
+  disph_get_field(ctx, DISPH_FIELD_H, n, out + 4 * n);
+  disph_get_field(ctx, DISPH_FIELD_RHO, n, out + 5 * n);
+  disph_ctx_free(ctx);
+  free(pos), free(m), free(u), free(h), free(vel);
+}
+
+int main(void) {
+  const int def = disph_scan_get_level();
+  const int side = 14;
+  const size_t n = (size_t)side * side * side;
+  double *ref = malloc(6 * n * sizeof *ref), *got = malloc(6 * n * sizeof *got);
+  scene(ref, n, side);
+  for (int level = 0; level <= 2; level++) {
+    const int set = disph_scan_set_level(level);
+    printf("scan level %d requested, %d available\n", level, set);
+    if (set != level) continue;
+    scans(level);
+    scene(got, n, side);
+    CHECK(!memcmp(ref, got, 6 * n * sizeof *ref), "level %d: the scene differs from level %d",
+          level, def);
+  }
+  disph_scan_set_level(def);
+  free(ref), free(got);
+  return TEST_SUMMARY("test_scan");
+}

@@ -91,7 +91,12 @@ __attribute__((target("avx2"))) static uint64_t scan_r_avx2(
     _mm256_storeu_pd(d2 + m, q);
     word |= (uint64_t)(unsigned)_mm256_movemask_pd(_mm256_cmp_pd(q, R, _CMP_LT_OQ)) << m;
   }
-  if (m < cnt) word |= scan_r_c(bx + m, by + m, bz + m, cnt - m, x0, y0, z0, R2, d2 + m) << m;
+  for (; m < cnt; m++) {
+    const double dx = bx[m] - x0, dy = by[m] - y0, dz = bz[m] - z0;
+    const double q = dx * dx + dy * dy + dz * dz;
+    d2[m] = q;
+    word |= (uint64_t)(q < R2) << m;
+  }
   return word;
 }
 
@@ -116,8 +121,12 @@ __attribute__((target("avx2"))) static uint64_t scan_f_avx2(
         _mm256_cmp_pd(q, zero, _CMP_GT_OQ));
     word |= (uint64_t)(unsigned)_mm256_movemask_pd(in) << m;
   }
-  if (m < cnt)
-    word |= scan_f_c(bx + m, by + m, bz + m, H2 + m, cnt - m, x0, y0, z0, Hi2, d2 + m) << m;
+  for (; m < cnt; m++) {
+    const double dx = bx[m] - x0, dy = by[m] - y0, dz = bz[m] - z0;
+    const double q = dx * dx + dy * dy + dz * dz;
+    d2[m] = q;
+    word |= (uint64_t)(((q < Hi2) | (q < H2[m])) & (q > 0.0)) << m;
+  }
   return word;
 }
 

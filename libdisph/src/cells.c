@@ -17,16 +17,19 @@
 
 #include "disph_internal.h"
 
-/* Leaves of at most 32 (average ~18) and groups of at most 512 particles:
- * with leaves of 8 (average 4.5 on a perturbed lattice) the cell walks and
- * the candidate gathering took ~35% of a step, against ~10% now; the longer
- * candidate lists cost less (vectorised scans, scan.c).  Measured on
- * bench_step's Sod case: 2.9 -> 2.2 us per particle-step. */
+/* Leaves of at most 16 and groups of at most 256 particles.  With leaves of
+ * 8 and groups of 64, a perturbed lattice whose spacing does not divide the
+ * key cells (bench_step's Sod case, 48 x 48 x 32 in 1.5 x 1.5 x 1) had leaves
+ * of 4.5 particles on average, and the cell walks and candidate gathering
+ * took ~35% of a step; a lattice aligned with the key cells (side 2^k in a
+ * unit box) had full leaves of 8.  Leaves of <= 32 suit the first case best
+ * and cost the second 15% (longer scans); 16 / 256 is within a few per cent
+ * of the best for both (the scans are vectorised, scan.c). */
 #ifndef DISPH_LEAF_SIZE
-#define DISPH_LEAF_SIZE 32
+#define DISPH_LEAF_SIZE 16
 #endif
 #ifndef DISPH_GROUP_SIZE
-#define DISPH_GROUP_SIZE 512
+#define DISPH_GROUP_SIZE 256
 #endif
 #define KEY_BITS 21
 

@@ -190,9 +190,6 @@ DISPH_API int disph_step(disph_ctx *ctx, double dt_max, double *dt_taken) {
   long clips = ctx->u_clips;
   double added = ctx->e_clipped;
   const double hdt = 0.5 * dt;
-  double hlim = INFINITY; /* 2h stays below half the shortest periodic box */
-  for (int d = 0; d < dim; d++)
-    if (ctx->periodic[d] && 0.5 * ctx->box_len[d] < hlim) hlim = 0.5 * ctx->box_len[d];
   size_t kdrift = n; /* the first particle that drifts to a non-finite position */
   int ddrift = 0;
   double vdrift = 0;
@@ -206,13 +203,6 @@ DISPH_API int disph_step(disph_ctx *ctx, double dt_max, double *dt_taken) {
       if (ctx->periodic[d]) x[d] = disph_wrap(x[d], ctx->box_lo[d], ctx->box_len[d]);
       if (!isfinite(x[d]) && kdrift == n) kdrift = k, ddrift = d, vdrift = hk[d];
       v[d] += a[d] * dt; /* predicted velocity for the force evaluation */
-    }
-    { /* the start of the new h solve: h from d ln h/dt = div v / D (the
-       * continuity equation with rho ~ h^-D), div v of the last density pass;
-       * the solve then needs about one sum fewer per particle (its result is
-       * the same root to H_TOL; a wrong div v only costs iterations) */
-      const double g = ctx->divv[k] * dt / (double)dim, hp = ctx->h[k] * exp(g);
-      if (g > -0.2 && g < 0.2 && 2.0 * hp < hlim) ctx->h[k] = hp;
     }
     double dummy = 0; /* the predictor's clip is not energy the run keeps */
     hk[3] = disph_kick_u(ctx->u[k], ctx->dudt[k], hdt, ufl, &clips, ctx->mass[k], &added);

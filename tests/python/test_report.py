@@ -182,6 +182,159 @@ def test_cli_rejects_unknown_problem(capsys):
     assert report.main(["--problems", "nosuchproblem"]) == 2
 
 
+# ------------------------------- the sections added for issue 9 (quick) ----
+
+def test_disph_eos_is_disph_for_an_ideal_gas(quick):
+    """DISPH_EOS with an ideal gas is DISPH: the same errors on every ideal-gas
+    problem (what lets the full report leave disph_eos out there)."""
+    rows = quick["rows"]
+    checked = 0
+    for name, p in report.PROBLEMS.items():
+        if not p.ideal_gas:
+            continue
+        for a, b in (("disph", "disph_eos"), ("disph_gradh", "disph_eos_gradh")):
+            for en in p.error_names:
+                na, ea = _ladder(rows, name, a, en)
+                nb, eb = _ladder(rows, name, b, en)
+                assert list(na) == list(nb) and len(na) > 0
+                np.testing.assert_array_equal(ea, eb, err_msg="%s %s %s" % (name, b, en))
+                checked += 1
+    assert checked > 20
+
+
+def test_full_mode_leaves_disph_eos_out_only_for_ideal_gas():
+    forms = report.formulations()
+    full = [f.scheme for f in report.problem_formulations(report.PROBLEMS["sod1d"], forms, False)]
+    quick = [f.scheme for f in report.problem_formulations(report.PROBLEMS["sod1d"], forms, True)]
+    eos = [f.scheme for f in report.problem_formulations(report.PROBLEMS["contact_eos"], forms,
+                                                         False)]
+    assert "disph_eos" not in full and "disph_eos" in quick and "disph_eos" in eos
+    assert "disph" in full and "disph" not in eos
+
+
+def test_sedov_binned_l1_counts_outliers_in_full():
+    """Shell-binned L1: a constant offset c gives c; one particle with a huge
+    density counts with its shell's volume, whatever its own volume."""
+    from disph.report.sedov import sedov_binned_l1
+
+    rng = np.random.default_rng(3)
+    r = rng.uniform(0.0, 0.5, 20000)
+    ex = 1.0 + r
+    assert sedov_binned_l1(r, ex, ex, 0.05, 0.5) == 0.0
+    assert sedov_binned_l1(r, ex + 0.25, ex, 0.05, 0.5) == pytest.approx(0.25, rel=1e-12)
+    rho = ex.copy()
+    k = int(np.argmin(np.abs(r - 0.42)))          # a particle in the shell [0.40, 0.45)
+    rho[k] += 1e4
+    cnt = np.sum((r >= 0.40) & (r < 0.45))
+    shell = (0.45 ** 3 - 0.40 ** 3) / 0.5 ** 3   # its share of the sphere's volume
+    assert sedov_binned_l1(r, rho, ex, 0.05, 0.5) == pytest.approx(1e4 / cnt * shell, rel=1e-9)
+
+
+def test_sedov_zeta1_disph_blows_up_and_is_exempt(quick):
+    """The shell-binned own density (no per-particle weight) shows the zeta = 1
+    DISPH blow-up that the volume-weighted rho_l1 hides; REPORT.md exempts it
+    from the order and says why."""
+    rows = quick["rows"]
+    _, es = _ladder(rows, "sedov", "ssph", "rho_binned_l1")
+    _, eg = _ladder(rows, "sedov", "gdisph", "rho_binned_l1")
+    for s in DISPH_FORMS:
+        _, ed = _ladder(rows, "sedov", s, "rho_binned_l1")
+        _, ew = _ladder(rows, "sedov", s, "rho_l1")
+        assert ed[-1] > 10 * max(es[-1], eg[-1]), s
+        assert ed[-1] > 10 * ew[-1], s
+    with open(os.path.join(quick["out"], "REPORT.md")) as f:
+        md = f.read()
+    assert "Exempt from the order: %s (zeta = 1 DISPH" % ", ".join(DISPH_FORMS) in md
+    assert "SSPH's shock-radius lag and the viscosity switch" in md
+    for label in ("constant alpha = 1", "Morris-Monaghan switch", "Cullen-Dehnen switch"):
+        assert "%s R_peak / R - 1 = " % label in md
+
+
+def test_gresho_switch_lowers_the_error(quick):
+    """Constant alpha = 1 damps the vortex's shear; the Cullen-Dehnen switch
+    (shear limiter) keeps alpha near av_alpha_min there, so the v_phi error
+    is lower for every formulation at the largest quick n."""
+    rows = quick["rows"]
+    for s in FORMS:
+        n0, e0 = _ladder(rows, "gresho", s, "vphi_l1")
+        n1, e1 = _ladder(rows, "gresho_switch", s, "vphi_l1")
+        assert n0[-1] == n1[-1]
+        assert e1[-1] < 0.9 * e0[-1], (s, e0[-1], e1[-1])
+
+
+def test_kh_mcnally_section(quick):
+    """M(t) against the reference: the figure, the per-formulation table, and
+    DISPH (the scene's chosen formulation) closer to the reference than SSPH
+    at the largest quick n (SM13: SSPH's surface tension at the interface)."""
+    path = os.path.join(quick["out"], "kh_mcnally_M.png")
+    with open(path, "rb") as f:
+        assert f.read(8) == b"\x89PNG\r\n\x1a\n"
+    with open(os.path.join(quick["out"], "REPORT.md")) as f:
+        md = f.read()
+    assert "(kh_mcnally_M.png)" in md
+    assert "**M(t) against the Godunov reference**" in md
+    for s in FORMS:
+        assert "\n| %s | " % s in md
+    rows = quick["rows"]
+    _, ed = _ladder(rows, "kh_mcnally", "disph", "m_error")
+    _, es = _ladder(rows, "kh_mcnally", "ssph", "m_error")
+    assert ed[-1] < es[-1]
+
+
+def test_rt_disph_growth_rate_near_theory(quick):
+    """DISPH's fitted RT growth rate within 20% of the exact linear rate at the
+    largest quick n (issue 9 asks 20% at n = 128; n = 48 must already do)."""
+    rows = quick["rows"]
+    for s in ("disph", "disph_gradh", "gdisph"):
+        _, e = _ladder(rows, "rt", s, "growth_rate")
+        assert e[-1] < 0.2, (s, e[-1])
+
+
+def test_summary_table_is_filled_from_the_csv(quick):
+    """The summary at the top: one row per problem family, before the headline
+    numbers; each row's target is the median of the family's best errors
+    (recomputed here from the CSV) and the named cheapest ladder reaches it."""
+    with open(os.path.join(quick["out"], "REPORT.md")) as f:
+        md = f.read()
+    i = md.index("## Summary: the cheapest way to a given accuracy")
+    assert i < md.index("## Headline numbers")
+    assert "(eos/REPORT.md)" in md[:i] and "(stability/STABILITY.md)" in md[:i]
+    rows = quick["rows"]
+    fams = {}
+    for name, p in report.PROBLEMS.items():
+        fams.setdefault(p.family_name, []).append(p)
+    block = md[i:md.index("| libdisph |")]
+    lines = {ln.split(" | ")[0][2:]: ln for ln in block.split("\n") if ln.startswith("| ")}
+    for fam, ps in fams.items():
+        en = ps[0].primary_error
+        best = {}
+        for p in ps:
+            for r in rows:
+                if r["problem"] == p.name and r["error_name"] == en:
+                    k = (p.name, r["scheme"])
+                    best[k] = min(best.get(k, np.inf), r["error"])
+        target = float(np.median(list(best.values())))
+        line = lines[fam]
+        assert "`%s` <= %s" % (en, report._g(target)) in line
+        who = line.split("the cheapest is **")[1].split("**")[0]
+        scheme = who.split(" (")[0]
+        settings = who.split(" (", 1)[1]
+        ok = [p for p in ps if (p.name, scheme) in best and best[(p.name, scheme)] <= target
+              and report.markdown._settings_text(p) + ")" == settings]
+        assert ok, (fam, who)
+
+
+def test_merge_rewrites_the_same_csv(quick, tmp_path):
+    out = tmp_path / "merged"
+    assert report.main(["--merge", quick["out"], "--out", str(out)]) == 0
+    with open(os.path.join(quick["out"], "work_precision.csv")) as f:
+        a = f.read()
+    with open(out / "work_precision.csv") as f:
+        b = f.read()
+    assert a == b
+    assert (out / "REPORT.md").exists()
+
+
 # ---------------------------------------------------- report helpers ----
 
 def test_fit_order_recovers_a_power_law():

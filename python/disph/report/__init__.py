@@ -92,11 +92,35 @@ PROBLEMS = {p.name: p for mod in (sod, sedov, square, gresho, kh, rt, eos, kh_mc
 # ---------------------------------------------------------------------------
 
 
+#: in full mode the ideal-gas problems leave these schemes out: DISPH_EOS
+#: with an ideal gas is DISPH (the quick report runs both, and
+#: tests/python/test_report.py checks that their errors are identical)
+FULL_SKIP_IDEAL = ("disph_eos",)
+
+
+def problem_formulations(problem, forms, quick, schemes=None):
+    """The formulations `problem` is run with: those it accepts, in full mode
+    without FULL_SKIP_IDEAL on ideal-gas problems unless `schemes` names
+    them."""
+    out = problem.formulations(forms)
+    if not quick and problem.ideal_gas and not schemes:
+        out = [f for f in out if f.scheme not in FULL_SKIP_IDEAL]
+    return out
+
+
+def _load():
+    try:
+        return os.getloadavg()[0]
+    except (AttributeError, OSError):
+        return float("nan")
+
+
 def run_report(quick=False, out="report", threads=1, kernel="cubic", problems=None,
                schemes=None, log=print):
     """Run the report and write every output into ``out``; returns
     {'records', 'csv', 'report', 'plots', 'orders'}."""
     t0 = time.perf_counter()
+    load0 = _load()
     os.makedirs(out, exist_ok=True)
     forms = formulations()
     if schemes:
@@ -107,31 +131,94 @@ def run_report(quick=False, out="report", threads=1, kernel="cubic", problems=No
     records = []
     probes = {}
     for p in plist:
-        records += run_problem(p, forms, quick=quick, threads=threads, kernel=kernel, log=log)
+        pforms = problem_formulations(p, forms, quick, schemes)
+        records += run_problem(p, pforms, quick=quick, threads=threads, kernel=kernel, log=log)
         if p.probe is not None and kernel == "cubic":
-            probes[p.name] = p.probe(forms, quick, threads)
+            probes[p.name] = p.probe(pforms, quick, threads)
             if log:
                 log("%-7s %s" % (p.name, probes[p.name]))
-    csv_path = os.path.join(out, "work_precision.csv")
-    write_csv(records, csv_path)
-    orders = fitted_orders(records, plist, forms)
-    mode_text = " (quick mode)" if quick else ""
-    plots = {}
-    for p in plist:
-        plots[p.name] = plot_problem(p, records, forms, orders, out, mode_text)
     total = time.perf_counter() - t0
     meta = _meta(quick, threads, kernel, out, total)
     meta["probes"] = probes
+    meta["load"] = [load0, _load()]
+    meta["parts"] = [{"problems": [p.name for p in plist], "total_s": total, "load": meta["load"],
+                      "date": meta["date"]}]
+    return write_outputs(records, plist, forms, meta, out, log=log)
+
+
+def write_outputs(records, plist, forms, meta, out, log=print):
+    """work_precision.csv, the PNGs, runs.json and REPORT.md from run records."""
+    os.makedirs(out, exist_ok=True)
+    csv_path = os.path.join(out, "work_precision.csv")
+    write_csv(records, csv_path)
+    orders = fitted_orders(records, plist, forms)
+    # runs.json before the figures and the markdown, so that a report can be
+    # re-written from it (--merge) whatever happens after
     with open(os.path.join(out, "runs.json"), "w") as f:
         json.dump({"meta": meta, "runs": records,
                    "orders": [{"problem": a, "scheme": b, "error_name": c, "order": o}
                               for (a, b, c), o in orders.items()]},
                   f, indent=1, default=float)
+    mode_text = " (quick mode)" if meta["mode"] == "quick" else ""
+    plots = {}
+    for p in plist:
+        plots[p.name] = plot_problem(p, records, forms, orders, out, mode_text)
+        if p.extra_plots is not None:
+            plots[p.name] = plots[p.name] + list(p.extra_plots(p, records, forms, out,
+                                                               mode_text))
     md = write_report_md(os.path.join(out, "REPORT.md"), records, plist, forms, orders, meta, plots)
     if log:
-        log("report written to %s (%.0f s): %s, %s, %d PNGs" % (
-            out, total, csv_path, md, sum(len(v) for v in plots.values())))
+        log("report written to %s (%s): %s, %s, %d PNGs" % (
+            out, meta["total time"], csv_path, md, sum(len(v) for v in plots.values())))
     return {"records": records, "csv": csv_path, "report": md, "plots": plots, "orders": orders}
+
+
+def merge_runs(paths, out, log=print):
+    """Write the outputs from the runs.json of earlier runs (parts of one
+    report run side by side, e.g. with --problems): their records in the
+    report's problem order, their probes, and their parts in the meta."""
+    runs, metas = [], []
+    for path in paths:
+        if os.path.isdir(path):
+            path = os.path.join(path, "runs.json")
+        with open(path) as f:
+            d = json.load(f)
+        runs += d["runs"]
+        m = d["meta"]
+        if not m.get("parts"):
+            m["parts"] = [{"problems": sorted({r["problem"] for r in d["runs"]}),
+                           "total_s": float(str(m.get("total time", "nan")).split()[0]),
+                           "load": None, "date": m.get("date")}]
+        metas.append(m)
+    modes = {m["mode"] for m in metas}
+    if len(modes) != 1:
+        raise ValueError("cannot merge quick and full runs (%s)" % ", ".join(sorted(modes)))
+    names = [n for n in PROBLEMS if any(r["problem"] == n for r in runs)]
+    seen = set()
+    records = []
+    for n in names:
+        for r in runs:
+            if r["problem"] != n:
+                continue
+            key = (r["problem"], r["scheme"], r["n"])
+            if key in seen:
+                raise ValueError("run %s %s n = %d appears twice" % key)
+            seen.add(key)
+            records.append(r)
+    labels = {r["scheme"] for r in records}
+    forms = [f for f in formulations() if f.label in labels]
+    meta = dict(metas[0])
+    meta["out"] = out
+    meta["probes"] = {}
+    meta["parts"] = []
+    for m in metas:
+        meta["probes"].update(m.get("probes", {}))
+        meta["parts"] += m.get("parts", [])
+    total = sum(p["total_s"] for p in meta["parts"]) if meta["parts"] else float("nan")
+    meta["total time"] = ("%.0f s" % total if len(meta["parts"]) == 1 else
+                          "%.0f s (the sum of %d parts run side by side)" % (total, len(meta["parts"])))
+    meta["merged"] = True
+    return write_outputs(records, [PROBLEMS[n] for n in names], forms, meta, out, log=log)
 
 
 # ---------------------------------------------------------------------------
@@ -152,6 +239,9 @@ def add_arguments(parser):
                         help="comma-separated subset of %s" % ",".join(PROBLEMS))
     parser.add_argument("--schemes", default=None,
                         help="comma-separated subset of the formulations (e.g. ssph,disph)")
+    parser.add_argument("--merge", default=None, metavar="DIR[,DIR...]",
+                        help="run nothing: write the report into --out from the runs.json of "
+                             "earlier runs (parts run side by side with --problems)")
     return parser
 
 
@@ -168,6 +258,9 @@ def run_from_args(args):
     def log(msg):
         print(msg, flush=True)
 
+    if getattr(args, "merge", None):
+        merge_runs(args.merge.split(","), args.out, log=log)
+        return 0
     run_report(quick=args.quick, out=args.out, threads=args.threads, kernel=args.kernel,
                problems=problems, schemes=schemes, log=log)
     return 0

@@ -293,4 +293,9 @@ def _eos_problems():
 PROBLEMS = tuple(_eos_problems())
 for _p in PROBLEMS:
     _p.table_columns = tuple(EOS_EXTRA_COLUMNS[_p.name])
+    _p.ideal_gas = False
+    if _p.name.startswith("impact"):
+        _p.primary = "p_rel"
+    elif _p.name == "contact_eos":
+        _p.primary = "shape_l1"
 _BY_NAME = {p.name: p for p in PROBLEMS}

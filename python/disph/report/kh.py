@@ -106,7 +106,7 @@ KH_C2_BALSARA = Problem(
         "configuration the package's physics tests use because constant-alpha "
         "viscosity damps the shear layer.  ")),
     measure_text=KH_MEASURE_TEXT, sample_times=kh_sample_times, sampler=kh_sampler,
-    params={"av_balsara": 1}, kernel="wendland_c2",
+    params={"av_balsara": 1}, kernel="wendland_c2", family="kh",
     table_columns=(("growth_rate_measured", "sigma fit"),), notes=growth_notes)
 
 PROBLEMS = (KH, KH_C2_BALSARA)

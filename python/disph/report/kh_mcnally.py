@@ -120,6 +120,107 @@ KH_MCNALLY_MEASURE_TEXT = (
     "formulation's particles, so the ruler is the same for all.")
 
 
+#: measured outside the report (n = 256 costs ~10 min per formulation on the
+#: shared 2 cores): DISPH, Wendland C6, 100 neighbours, Balsara; commit 1206c39
+KH_MCNALLY_N256_NOTE = (
+    "n = 256 is not on the ladder (about 10 minutes per formulation on this machine, "
+    "1-2 hours for all of them).  Measured separately with the scene's defaults (DISPH, "
+    "Wendland C6, 100 neighbours, Balsara; commit 1206c39, quoted in the docstring of "
+    "`disph.scenes.kh_mcnally`): m_error = 0.18, 0.083, 0.050 at n = 64, 128, 256 "
+    "(Wendland C4 with 80 neighbours: 0.19, 0.11, 0.079; SSPH with the same kernel and "
+    "switch: 0.38 at n = 64, 0.17 at 128).")
+
+
+def kh_mcnally_notes(problem, records, forms):
+    """M(t) against the reference per formulation and n, and the n = 256 note."""
+    from .fmt import _g
+
+    out = []
+    rs = [r for r in records if r["problem"] == problem.name and r["ok"]]
+    ns = sorted({r["n"] for r in rs})
+    if rs:
+        head = "| formulation | " + " | ".join("n = %d" % n for n in ns) + " |"
+        tab = [head, "|---|" + "---|" * len(ns)]
+        for f in forms:
+            cells = []
+            for n in ns:
+                r = [x for x in rs if x["scheme"] == f.label and x["n"] == n]
+                if r:
+                    ex = r[0]["extra"]
+                    m1 = ex.get("M_t1.0")
+                    ref1 = float(kh_mcnally_reference([1.0])[0])
+                    cells.append("%s (M(1)/M_ref %s, %s s)" % (
+                        _g(r[0]["errors"]["m_error"]), _g(m1 / ref1 if m1 else float("nan")),
+                        _g(r[0]["wall_s"])))
+                else:
+                    cells.append("")
+            if any(cells):
+                tab.append("| %s | %s |" % (f.label, " | ".join(cells)))
+        out.append("**M(t) against the Godunov reference** (m_error = max over 0.5 <= t <= 1.5 "
+                   "of |M / M_ref - 1|; in brackets M(t = 1) / M_ref(1) and the wall time):\n\n"
+                   + "\n".join(tab))
+        falls = []
+        for f in forms:
+            e = [x["errors"]["m_error"] for n in ns for x in rs
+                 if x["scheme"] == f.label and x["n"] == n]
+            if len(e) == len(ns) and len(e) > 1:
+                falls.append("%s %s" % (f.label, "falls at every step" if all(
+                    b < a for a, b in zip(e, e[1:])) else "does not fall at every step"))
+        if falls:
+            out.append("The error from n = %d to %d: %s." % (ns[0], ns[-1], "; ".join(falls)))
+    out.append(KH_MCNALLY_N256_NOTE)
+    return out
+
+
+def kh_mcnally_plot(problem, records, forms, out_dir, mode_text=""):
+    """kh_mcnally_M.png: M(t) of every formulation at the largest n with the
+    reference."""
+    import os
+
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from .plots import _style
+
+    rs = [r for r in records if r["problem"] == problem.name and r["ok"] and r["extra"].get("M")]
+    if not rs:
+        return []
+    nmax = max(r["n"] for r in rs)
+    fig, axes = plt.subplots(1, 2, figsize=(12, 4.8))
+    tr = np.linspace(0.0, 1.5, 151)
+    axes[0].plot(tr, kh_mcnally_reference(tr), color="k", lw=2.2,
+                 label="Godunov N = %d (reference)" % KH_MCNALLY_REF_N)
+    for r in sorted(rs, key=lambda r: r["scheme"]):
+        if r["n"] != nmax:
+            continue
+        a = np.array(r["extra"]["M"])
+        st = _style(r["scheme"], forms)
+        axes[0].plot(a[:, 0], a[:, 1], label=r["scheme"], lw=1.4, ms=3,
+                     **{k: v for k, v in st.items()})
+        axes[1].plot(a[:, 0], a[:, 1] / a[:, 2], label=r["scheme"], lw=1.4, ms=3, **st)
+    axes[0].set_yscale("log")
+    axes[0].set_xlabel("t")
+    axes[0].set_ylabel("mode amplitude M")
+    axes[0].set_title("M(t) at n = %d" % nmax)
+    axes[1].axhline(1.0, color="k", lw=1.0)
+    axes[1].axvspan(KH_MCNALLY_WINDOW[0], KH_MCNALLY_WINDOW[1], color="0.9", zorder=0)
+    axes[1].set_xlabel("t")
+    axes[1].set_ylabel("M / M_ref")
+    axes[1].set_title("relative to the reference (shaded: the error window)")
+    for ax in axes:
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize=8)
+    fig.suptitle("Kelvin-Helmholtz (McNally et al. 2012): M(t) against the grid reference%s"
+                 % mode_text)
+    fig.tight_layout(rect=(0, 0, 1, 0.94))
+    path = os.path.join(out_dir, "kh_mcnally_M.png")
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+    return [path]
+
+
 KH_MCNALLY = Problem(
     name="kh_mcnally", title="Kelvin-Helmholtz, smooth (McNally et al. 2012), 2D",
     error_names=("m_error",),
@@ -130,6 +231,9 @@ KH_MCNALLY = Problem(
     measure=_kh_mcnally_measure, resolution=lambda sc: int(sc.metadata["n"]),
     setup_text=_kh_mcnally_text, measure_text=KH_MCNALLY_MEASURE_TEXT,
     sample_times=_kh_mcnally_sample_times, sampler=kh_mcnally_sampler,
-    params=dict(KH_MCNALLY_REPORT_PARAMS), kernel=KH_MCNALLY_REPORT_KERNEL)
+    params=dict(KH_MCNALLY_REPORT_PARAMS), kernel=KH_MCNALLY_REPORT_KERNEL,
+    table_columns=(("M_t0.5", "M(0.5)"), ("M_t1.0", "M(1)"), ("M_t1.5", "M(1.5)"),
+                   ("t_max_error", "t of max error")),
+    notes=kh_mcnally_notes, extra_plots=kh_mcnally_plot)
 
 PROBLEMS = (KH_MCNALLY,)

@@ -103,6 +103,122 @@ def _sedov_t_end():
     return SEDOV_T_END
 
 
+def _load_text(meta):
+    parts = meta.get("parts") or []
+    bits = []
+    for p in parts:
+        ld = p.get("load")
+        if ld:
+            bits.append("%s: %.0f s, load average %s at its start and %s at its end" % (
+                ", ".join(p["problems"]), p["total_s"], _g(ld[0], 2), _g(ld[1], 2)))
+        else:
+            bits.append("%s: %.0f s" % (", ".join(p["problems"]), p["total_s"]))
+    if not bits:
+        return ""
+    txt = ("  This run was made on a 2-core machine shared by several jobs; "
+           "the 1-minute load average (busy threads wanting a core) was measured: " if
+           len(bits) == 1 else
+           "  This report was run in %d parts side by side (each serial, one thread) on a "
+           "2-core machine shared by several jobs, so every run had well under a whole core: "
+           % len(bits))
+    return txt + "; ".join(bits) + "."
+
+
+def _settings_text(problem, default_kernel="cubic"):
+    bits = ["kernel %s" % (problem.kernel or default_kernel)]
+    bits += ["%s = %g" % (k, v) for k, v in sorted(problem.params.items())]
+    if not problem.params:
+        bits.append("the library's viscosity defaults")
+    return ", ".join(bits)
+
+
+def summary_rows(records, problems, forms):
+    """One row per problem family: the accuracy target (the median over the
+    family's ladders -- formulation x settings -- of their best error), the
+    cheapest ladder to reach it, the runner-up and those that never do.
+    Returns [dict]."""
+    fams = {}
+    for p in problems:
+        fams.setdefault(p.family_name, []).append(p)
+    rows = []
+    for fam, ps in fams.items():
+        en = ps[0].primary_error
+        cands = []
+        for p in ps:
+            for f in forms:
+                n, w, e = series(records, p.name, f.label, en)
+                if len(n) and np.isfinite(e).any():
+                    cands.append((p, f, n, w, e))
+        if not cands:
+            continue
+        best = [float(np.nanmin(c[4])) for c in cands]
+        target = float(np.median(best))
+        timed = []
+        for c in cands:
+            t, how = time_to_reach(c[3], c[4], target)
+            timed.append((t, how, c))
+        reached = sorted([x for x in timed if x[1] != "not reached"], key=lambda x: x[0])
+        rows.append({"family": fam, "title": ps[0].title, "error": en,
+                     "label": ps[0].error_labels.get(en, en), "target": target,
+                     "ladders": len(cands), "reached": reached,
+                     "missed": [x[2] for x in timed if x[1] == "not reached"],
+                     "variants": len(ps)})
+    return rows
+
+
+def _who(c, with_settings):
+    p, f = c[0], c[1]
+    return "%s (%s)" % (f.label, _settings_text(p)) if with_settings else f.label
+
+
+def _tag(c, variants):
+    """A ladder's short name: the formulation, and the variant's problem name
+    where the family has several."""
+    return "%s [%s]" % (c[1].label, c[0].name) if variants > 1 else c[1].label
+
+
+def summary_sentence(row):
+    if not row["reached"]:
+        return ("no ladder reaches `%s` <= %s." % (row["error"], _g(row["target"])))
+    t0, how0, c0 = row["reached"][0]
+    txt = ("for `%s` <= %s (%s; the median best of its %d formulation x settings ladders) "
+           "the cheapest is **%s** in %s s%s" % (
+               row["error"], _g(row["target"]), row["label"], row["ladders"], _who(c0, True),
+               _g(t0), " (already at its smallest n, an upper bound)" if how0 == "first point"
+               else ""))
+    if len(row["reached"]) > 1:
+        t1, _, c1 = row["reached"][1]
+        r = t1 / t0 if t0 > 0 else float("nan")
+        who1 = _who(c1, c1[0] is not c0[0])
+        if np.isfinite(r) and r < 1 + TIMING_NOISE:
+            txt += ", tied within the timing noise with %s (%.2fx)" % (who1, r)
+        else:
+            txt += ", %.2fx faster than %s" % (r, who1)
+    if row["missed"]:
+        txt += "; %d of %d never reach it (%s)" % (
+            len(row["missed"]), row["ladders"],
+            ", ".join(_tag(c, row["variants"]) for c in row["missed"][:5])
+            + (", ..." if len(row["missed"]) > 5 else ""))
+    return txt + "."
+
+
+def summary_lines(records, problems, forms):
+    rows = summary_rows(records, problems, forms)
+    if not rows:
+        return []
+    L = ["## Summary: the cheapest way to a given accuracy\n",
+         "For each problem (with its variants: other kernels, neighbour numbers or viscosity "
+         "settings), the accuracy asked for is the median over its formulation x settings "
+         "ladders of the best error each reaches; the sentence names the ladder that gets "
+         "there in the least wall time (interpolated in log-log between the rungs around "
+         "the target) and the runner-up.  Everything is filled in from this run's CSV.\n",
+         "| problem | cheapest to the target accuracy |", "|---|---|"]
+    for row in rows:
+        L.append("| %s | %s |" % (row["family"], summary_sentence(row).replace("|", "/")))
+    L.append("")
+    return L
+
+
 def notes_sentences(problem, records, forms):
     """Per-problem observations filled in from the run's extra measurements."""
     return list(problem.notes(problem, records, forms)) if problem.notes else []
@@ -118,6 +234,25 @@ def write_report_md(path, records, problems, forms, orders, meta, plot_paths):
         "and sentences below are filled in from that run (regenerate with `make report`, "
         "or `python -m disph report --quick` for the CI-sized version).\n"
         % (" --quick" if mode == "quick" else "", meta["out"], meta["date"], mode))
+    if meta.get("merged"):
+        L.append(
+            "This report was run in %d parts side by side (`python -m disph report%s "
+            "--problems ... --out DIR`, one per line below) and written from their runs.json "
+            "with `python -m disph report --merge DIR1,DIR2,... --out %s`:\n\n%s\n" % (
+                len(meta.get("parts", [])), " --quick" if mode == "quick" else "", meta["out"],
+                "\n".join("- `%s` (%s, %.0f s)" % (",".join(p["problems"]), p.get("date"),
+                                                   p["total_s"])
+                          for p in meta.get("parts", []))))
+    L.append(
+        "Other reports: the equations of state (two-material contact, stiffened-gas tube, "
+        "planar granite impacts) also have their own report, [eos/REPORT.md](eos/REPORT.md) "
+        "(`python -m disph report --problems contact_eos,stiffened_tube,impact_1d,"
+        "impact_1d_2kms --out report/eos`); stiff and extreme cases, every case x "
+        "formulation completed or stopped with the library's message, are in "
+        "[stability/STABILITY.md](stability/STABILITY.md) (`python -m disph stability --out "
+        "report/stability`); the grid-code reference of the smooth Kelvin-Helmholtz test is "
+        "in [reference/kh_mcnally](reference/kh_mcnally/README.md).\n")
+    L += summary_lines(records, problems, forms)
     L.append("| | |\n|---|---|")
     for k in ("libdisph", "build", "repository", "python package", "machine", "threads", "kernel",
               "total time"):
@@ -135,8 +270,15 @@ def write_report_md(path, records, problems, forms, orders, meta, plot_paths):
         "density pass) measured with `time.perf_counter`; `lib_s` is the time spent inside "
         "the library (`DISPH_STAT_LIB_SECONDS`).  The runs go one after the other with %d "
         "thread(s) on a machine whose cores are shared with other work, so timings are noisy: "
-        "differences below about %d%% are not significant.\n"
-        % (meta["threads_n"], round(100 * TIMING_NOISE)))
+        "differences below about %d%% are not significant.%s  Compare timings within this "
+        "run (ratios), not with other machines or runs.\n"
+        % (meta["threads_n"], round(100 * TIMING_NOISE), _load_text(meta)))
+    if mode != "quick":
+        L.append(
+            "**DISPH_EOS in full mode.** With an ideal gas `disph_eos` is the same "
+            "formulation as `disph` (the quick report runs both and the tests check that "
+            "their errors are identical), so the full report runs `disph_eos` and "
+            "`disph_eos_gradh` only on the problems with non-ideal equations of state.\n")
     L.append(
         "**Definitions.** n is the resolution per dimension (particles per unit length in the "
         "problem's reference region, stated per problem); L1 is the volume-weighted mean "

@@ -46,9 +46,28 @@ class Problem:
     table_columns: tuple = ()
     notes: Optional[Callable] = None
     footer: Optional[Callable] = None
+    # figures beyond the two standard ones: (problem, records, forms, out_dir,
+    # mode_text) -> [paths]
+    extra_plots: Optional[Callable] = None
+    # the summary table at the top of REPORT.md: problems of one family
+    # (variants with other settings) are compared together on their first
+    # error name (or `primary`)
+    family: Optional[str] = None
+    primary: Optional[str] = None
+    # run in full mode also with the formulations whose label is in
+    # `full_skip` of the report (DISPH_EOS, which for an ideal gas is DISPH)
+    ideal_gas: bool = True
 
     def ladder(self, quick):
         return self.ladder_quick if quick else self.ladder_full
+
+    @property
+    def family_name(self):
+        return self.family or self.name
+
+    @property
+    def primary_error(self):
+        return self.primary or self.error_names[0]
 
     def formulations(self, forms):
         """The formulations of `forms` this problem is run with."""

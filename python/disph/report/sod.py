@@ -219,7 +219,7 @@ SOD3D_NGB100 = Problem(
     measure=_sod_measure,
     resolution=lambda sc: int(round(1.0 / sc.metadata["dx_high"])),
     setup_text=lambda q, sc: _sod3d_text(q, sc, ngb=SOD3D_NGB_HIGH),
-    measure_text=SOD_MEASURE_TEXT, params={"ngb": SOD3D_NGB_HIGH},
+    measure_text=SOD_MEASURE_TEXT, params={"ngb": SOD3D_NGB_HIGH}, family="sod3d",
     table_columns=SOD_COLUMNS, notes=sod_notes)
 
 PROBLEMS = (SOD1D, SOD3D, SOD3D_NGB100)

@@ -113,7 +113,7 @@ SQUARE = Problem(
     build=lambda n, q: _scenes.hydrostatic_square(n=n, t_end=8.0),
     t_end=lambda sc, q: sc.t_end,
     measure=_square_measure, resolution=lambda sc: int(round(1.0 / np.sqrt(sc.mass[0]))),
-    setup_text=_square_text, measure_text=SQUARE_MEASURE_TEXT,
+    setup_text=_square_text, measure_text=SQUARE_MEASURE_TEXT, primary="shape_l1",
     table_columns=(("max_speed", "max |v|"), ("shape_l1_t0", "shape_l1 at t = 0")))
 
 PROBLEMS = (SQUARE,)

@@ -6,7 +6,7 @@
                       [--param name=value ...] [--no-progress]
   python -m disph run --ics FILE.hdf5 [--params FILE.yml] [--out DIR] ...
   python -m disph run --restart DIR/snapshot_NNNN.hdf5 [--t-end T]
-  python -m disph plot DIR [--out PNGDIR]
+  python -m disph plot DIR [--out PNGDIR] [--compare DIR2]
   python -m disph report [--quick] [--out DIR] [--threads T]
   python -m disph stability [--quick] [--out DIR] [--cases C,...] [--forms F,...]
 
@@ -72,6 +72,9 @@ def build_parser():
     pl = sub.add_parser("plot", help="plot a run directory to PNGs")
     pl.add_argument("dir")
     pl.add_argument("--out", default=None, help="where PNGs go (default: DIR)")
+    pl.add_argument("--compare", action="append", default=[], metavar="DIR2",
+                    help="another run of the same scene (repeatable), drawn with DIR where the "
+                    "figure compares runs (the blob's survival.png)")
     from .report import add_arguments as _report_arguments
 
     rp = sub.add_parser("report", help="work-precision report: error against run time "
@@ -142,7 +145,7 @@ def main(argv=None):
     if args.command == "plot":
         from .plotting import plot_directory
 
-        for path in plot_directory(args.dir, args.out):
+        for path in plot_directory(args.dir, args.out, compare=args.compare):
             print(path)
         return 0
     if args.command == "run":

@@ -256,9 +256,53 @@ def gresho_profiles(snaps, path, title=None):
     return path
 
 
-def plot_directory(directory, out_dir=None, max_panels=4):
+def blob_survival_series(snaps):
+    """(t / tau_KH, surviving cloud mass fraction) of a blob run's snapshots
+    (disph.analysis.blob_surviving_fraction: rho > 0.64 rho_cloud and
+    u < 0.9 u_wind, Agertz et al. 2007), in time order."""
+    from .analysis import blob_surviving_fraction
+
+    snaps = sorted(snaps, key=lambda s: s.time)
+    t = np.array([s.time / s.metadata["tau_kh"] for s in snaps])
+    f = np.array([blob_surviving_fraction(s["rho"], s["u"], s["mass"], s.metadata)
+                  for s in snaps])
+    return t, f
+
+
+def is_blob(snap):
+    m = snap.metadata or {}
+    return "tau_kh" in m and "cloud_index" in m and "rho_cloud" in m
+
+
+def blob_survival(runs, path, title=None):
+    """The surviving cloud mass fraction against t / tau_KH for one or more
+    blob runs (e.g. SSPH and DISPH): ``runs`` is a list of snapshot lists,
+    one per run, labelled by scheme and kernel."""
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(6.4, 4.4))
+    for snaps in runs:
+        t, f = blob_survival_series(snaps)
+        s = snaps[0]
+        ax.plot(t, f, "o-", ms=3.5, label="%s / %s" % (s.scheme.upper(), s.kernel))
+    ax.set_xlabel("t / tau_KH")
+    ax.set_ylabel("surviving cloud mass fraction")
+    ax.set_ylim(0.0, 1.05)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    ax.set_title(title or "blob: cloud gas with rho > 0.64 rho_cloud and u < 0.9 u_wind",
+                 fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+    return path
+
+
+def plot_directory(directory, out_dir=None, max_panels=4, compare=()):
     """All standard figures for a run directory (snapshot_*.hdf5 and
-    conserved.csv); returns the list of PNG paths written."""
+    conserved.csv); returns the list of PNG paths written.  For a blob run
+    also survival.png, the surviving cloud mass fraction against t / tau_KH,
+    with the runs of the ``compare`` directories (e.g. the same scene with
+    another scheme) on the same axes."""
     out_dir = out_dir or directory
     os.makedirs(out_dir, exist_ok=True)
     paths = _snap.snapshot_paths(directory)
@@ -284,6 +328,14 @@ def plot_directory(directory, out_dir=None, max_panels=4):
         written.append(projection_3d(snaps[-min(3, len(snaps)):], os.path.join(out_dir, "density_maps.png"),
                                      title="%s" % last.scene,
                                      axis=2))
+    if is_blob(last):
+        runs = [[_snap.read_snapshot(p) for p in paths]]
+        for d in compare:
+            other = _snap.snapshot_paths(d)
+            if not other:
+                raise FileNotFoundError("no snapshot_NNNN.hdf5 in %s" % d)
+            runs.append([_snap.read_snapshot(p) for p in other])
+        written.append(blob_survival(runs, os.path.join(out_dir, "survival.png")))
     cp = os.path.join(directory, "conserved.csv")
     if os.path.exists(cp):
         written.append(conservation([cp], os.path.join(out_dir, "conservation.png")))

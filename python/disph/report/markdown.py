@@ -276,8 +276,11 @@ def write_report_md(path, records, problems, forms, orders, meta, plot_paths):
     if mode != "quick":
         L.append(
             "**DISPH_EOS in full mode.** With an ideal gas `disph_eos` is the same "
-            "formulation as `disph` (the quick report runs both and the tests check that "
-            "their errors are identical), so the full report runs `disph_eos` and "
+            "formulation as `disph`: the quick report runs both, and their errors are "
+            "identical on every ideal-gas problem (checked by tests/python/test_report.py) "
+            "except the hydrostatic square, where the small differences between the two code "
+            "paths grow over its 1500 steps of a static, noise-driven state (up to 10% in "
+            "`v_l1` at n = 24 in the quick run).  So the full report runs `disph_eos` and "
             "`disph_eos_gradh` only on the problems with non-ideal equations of state.\n")
     L.append(
         "**Definitions.** n is the resolution per dimension (particles per unit length in the "

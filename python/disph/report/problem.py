@@ -57,6 +57,10 @@ class Problem:
     # run in full mode also with the formulations whose label is in
     # `full_skip` of the report (DISPH_EOS, which for an ideal gas is DISPH)
     ideal_gas: bool = True
+    # full mode only: {formulation label: largest n} for formulations whose
+    # runs at the top of the ladder cost too much for what they show (the
+    # section says why)
+    full_max_n: dict = field(default_factory=dict)
 
     def ladder(self, quick):
         return self.ladder_quick if quick else self.ladder_full
@@ -68,6 +72,10 @@ class Problem:
     @property
     def primary_error(self):
         return self.primary or self.error_names[0]
+
+    def runs_at(self, form, n, quick):
+        """Whether `form` runs at rung n of this problem's ladder."""
+        return quick or n <= self.full_max_n.get(form.label, n)
 
     def formulations(self, forms):
         """The formulations of `forms` this problem is run with."""

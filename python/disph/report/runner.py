@@ -107,6 +107,8 @@ def run_problem(problem, forms, quick=False, threads=1, kernel="cubic", log=prin
     forms = problem.formulations(forms)
     for n in problem.ladder(quick):
         for form in forms:
+            if not problem.runs_at(form, n, quick):
+                continue
             scene = problem.build(n, quick)
             t_end = problem.t_end(scene, quick)
             st = problem.sample_times(scene, quick) if problem.sample_times else ()

@@ -52,6 +52,11 @@ def sedov_shock_radius(r, rho, dr, r_max):
 SEDOV_BINNED_RMAX = 0.5
 #: the formulations with zeta = 1 DISPH weights (no order is judged for them)
 ZETA1 = ("disph", "disph_gradh", "disph_eos", "disph_eos_gradh")
+#: full mode: zeta = 1 DISPH stops at 32^3.  Its blown-up densities make its
+#: steps short: one run at 48^3 had not finished after 8 minutes on the
+#: shared machine, against 87 s for SSPH with grad-h; it is exempt from the
+#: order, and its error at 16-32^3 already shows what it does.
+SEDOV_ZETA1_MAX_N = 32
 #: the rungs the order is fitted over in full mode (the top of the ladder)
 SEDOV_ORDER_RUNGS = 3
 
@@ -234,6 +239,16 @@ def sedov_top_orders(records, forms, error_name, rungs=SEDOV_ORDER_RUNGS):
     return out
 
 
+def _zeta1_limit_text(records, exempt):
+    top = max((r["n"] for r in records if r["problem"] == "sedov"), default=0)
+    ztop = max((r["n"] for r in records if r["problem"] == "sedov" and r["scheme"] in exempt),
+               default=0)
+    if ztop and ztop < top:
+        return ("; its ladder stops at n = %d in full mode: one run at 48^3 had not finished "
+                "after 8 minutes on this machine, against 87 s for SSPH with grad-h" % ztop)
+    return ""
+
+
 def sedov_order_notes(problem, records, forms):
     """The order judged at the top of the ladder, zeta = 1 DISPH exempt, and
     SSPH's shock-radius lag against n."""
@@ -250,13 +265,14 @@ def sedov_order_notes(problem, records, forms):
                 en, ", ".join(str(x) for x in ns),
                 ", ".join("%s %s" % (f.label, _g(o[f.label][0], 2)) for f in judged
                           if f.label in o),
-                ("  Exempt from the order: %s (zeta = 1 DISPH; measured %s): its pressure-"
+                ("  Exempt from the order: %s (zeta = 1 DISPH; measured %s%s): its pressure-"
                  "energy density q/u of the cold particles beside hot ones blows up "
                  "(largest own density at the top n: %s) and gas is pushed ahead of the "
                  "shock, so its error is not a discretisation error that falls with h; "
                  "GDISPH (zeta = 0.1) or SSPH is the formulation for point explosions."
                  % (", ".join(exempt),
                     ", ".join("%s %s" % (k, _g(o[k][0], 2)) for k in exempt if k in o),
+                    _zeta1_limit_text(records, exempt),
                     ", ".join("%s %s" % (k, _g((_last(records, "sedov", k) or {}).get(
                         "extra", {}).get("rho_own_max"))) for k in exempt)))
                 if exempt else ""))
@@ -294,7 +310,7 @@ SEDOV = Problem(
     t_end=lambda sc, q: sc.t_end,
     measure=_sedov_measure, resolution=lambda sc: int(round(sc.n ** (1.0 / 3.0))),
     setup_text=_sedov_text, measure_text=SEDOV_MEASURE_TEXT, probe=_sedov_probe,
-    primary="rho_binned_l1",
+    primary="rho_binned_l1", full_max_n={k: SEDOV_ZETA1_MAX_N for k in ZETA1},
     table_columns=(("R_measured", "R peak"), ("rho_own_max", "max own rho")), notes=sedov_notes, footer=sedov_footer)
 
 PROBLEMS = (SEDOV,)

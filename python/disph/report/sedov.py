@@ -151,6 +151,7 @@ def _sedov_lag_text(n, rows):
                          % (label, rrel, _g(eb), _g(wall)))
     base = rows[0][2]
     best = min((r for r in rows if np.isfinite(r[2])), key=lambda r: abs(r[2]), default=None)
+    worst = max((r for r in rows if np.isfinite(r[2])), key=lambda r: abs(r[2]), default=None)
     txt = ("**SSPH's shock-radius lag and the viscosity switch** (probe, this run, n = %d, "
            "ssph without grad-h): %s." % (n, "; ".join(parts)))
     if best is not None and np.isfinite(base):
@@ -158,10 +159,11 @@ def _sedov_lag_text(n, rows):
             txt += ("  The smallest lag comes with the %s (%+.4f against %+.4f with constant "
                     "alpha): part of the lag is the viscosity's." % (best[0], best[2], base))
         else:
-            txt += ("  No setting changes the lag by more than 20%% (smallest: %s, %+.4f "
-                    "against %+.4f with constant alpha): the viscosity is not what holds the "
-                    "front back; see the lag against n in the table (`R peak`)."
-                    % (best[0], best[2], base))
+            txt += ("  No setting reduces the lag by more than 20%% (smallest: %s, %+.4f "
+                    "against %+.4f with constant alpha; largest: %s, %+.4f): a switch that "
+                    "lowers alpha does not bring the front forward, so the viscosity is not "
+                    "what holds it back; see the lag against n below."
+                    % (best[0], best[2], base, worst[0], worst[2]))
     return txt
 
 
@@ -253,8 +255,9 @@ def sedov_order_notes(problem, records, forms):
     """The order judged at the top of the ladder, zeta = 1 DISPH exempt, and
     SSPH's shock-radius lag against n."""
     out = []
+    ran = {r["scheme"] for r in records if r["problem"] == "sedov"}
     judged = [f for f in forms if f.label not in ZETA1]
-    exempt = [f.label for f in forms if f.label in ZETA1]
+    exempt = [f.label for f in forms if f.label in ZETA1 and f.label in ran]
     for en in ("rho_binned_l1", "rho_mass_l1"):
         o = sedov_top_orders(records, forms, en)
         if not o:

@@ -74,7 +74,13 @@ def _kh_text(quick, sc, variant=None):
 KH_MEASURE_TEXT = (
     "`growth_rate`: |sigma_fit - sigma_lin| / sigma_lin, sigma_fit the least-squares slope of "
     "ln(mode amplitude) over the fit window (McNally, Lyra & Passy 2012 amplitude, "
-    "`disph.analysis.kh_mode_amplitude`).  1 means no growth; above 1, decay.")
+    "`disph.analysis.kh_mode_amplitude`).  1 means no growth; above 1, decay.  A sharp "
+    "interface has no well-posed linear rate (the seed excites modes that decay before one "
+    "grows, and the rate depends on the smoothing), so this row says only whether the seeded "
+    "mode grows at all early on; roll-up itself is judged by the mixed area "
+    "(`disph.analysis.mixing_fraction`, the area whose colour field lies between 0.1 and "
+    "0.9) to t = 3 with the scenes' default settings at n = 64 and 128 in report/kh_sph/kh_mixing.md, and the well-posed "
+    "smooth-interface test is kh_mcnally below.")
 
 
 KH = Problem(

@@ -114,7 +114,11 @@ def test_interrupted_run_exits_cleanly(tmp_path, sig):
     out = tmp_path / "o"
     p = subprocess.Popen([sys.executable, "-m", "disph", "run", "sedov", "--n", "24", "--out",
                           str(out), "--no-progress", "--n-out", "50"],
-                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                         # a test run in a background job inherits SIGINT ignored (POSIX
+                         # shells do that for asynchronous lists), and Python keeps an
+                         # inherited SIG_IGN: give the child the default, as a terminal does
+                         preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     t0 = time.time()
     while not (out / "snapshot_0001.hdf5").exists() and time.time() - t0 < 120 and p.poll() is None:
         time.sleep(0.05)

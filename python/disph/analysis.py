@@ -240,7 +240,7 @@ def radial_profile(pos, values, centre=(0.0, 0.0, 0.0), bins=50, r_max=None, box
 
 
 # ---------------------------------------------------------------------------
-# Kelvin-Helmholtz roll-up: the mixed area of a colour field (issue 9)
+# Kelvin-Helmholtz roll-up: the mixed area of a colour field
 # ---------------------------------------------------------------------------
 
 

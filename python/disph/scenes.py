@@ -1152,7 +1152,7 @@ def kh_mcnally(n=128, t_end=1.5, masses="lattice", output_dt=0.1):
     weights m/rho) at t = 0.1, 0.2, ..., 1.5, compared with the Godunov
     reference M(t) of report/reference/kh_mcnally (disph.mcnally.load_reference).
 
-    masses='lattice' (default, as issue 9 specifies): a uniform n x n lattice
+    masses='lattice' (default): a uniform n x n lattice
     with m_i = rho(y_i) / n^2, so the number density and h are uniform and
     the density profile is carried by the masses.  masses='equal': equal
     masses 1/n^2 on a near-isotropic lattice of rows with

@@ -64,7 +64,7 @@ from .analysis import blob_surviving_fraction, kh_mode_amplitude, square_shape
 from .exact import RiemannSolver, sod_tube_solution
 from .scenes import Scene
 
-#: the CSV columns (a contract: project issue 10, item 2)
+#: the CSV columns (a contract: other tools read them; never rename)
 COLUMNS = ("case", "scheme", "settings", "n", "completed", "t_reached", "nan_count", "min_u",
            "energy_error", "momentum_error", "error_name", "error", "wall_s", "message")
 

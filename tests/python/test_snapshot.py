@@ -109,7 +109,7 @@ def test_swiftsimio_opens_our_snapshots(tmp_path):
 
 
 def test_swift_h_convention_3d_values_match_swift():
-    # SWIFT kernel_gamma values (3D), FORMATS.md
+    # SWIFT kernel_gamma values (3D; Dehnen & Aly 2012, as SWIFT documents them)
     for k, ref in (("cubic", 1.825742), ("wendland_c2", 1.936492), ("wendland_c4", 2.207940),
                    ("wendland_c6", 2.449490)):
         assert kernels.gamma_k(k, 3) == pytest.approx(ref, abs=2e-6)

@@ -360,4 +360,7 @@ const disph_scheme_def *disph_scheme_get(int scheme);
 extern const disph_scheme_def disph_scheme_ssph, disph_scheme_disph, disph_scheme_gdisph,
     disph_scheme_disph_eos;
 
+/* particles.c: the array behind a public double field id, or NULL */
+double *disph_field_ptr(const disph_ctx *ctx, int field);
+
 #endif

@@ -100,15 +100,6 @@ DISPH_API int disph_ghost_record_offset(const disph_ctx *ctx, int pass, int fiel
   return -1;
 }
 
-static double *field_array(const disph_ctx *ctx, int field) {
-  switch (field) {
-#define CASE_PTR(m, nc, id, name, kind, check) \
-  case id: return ctx->m;
-    DISPH_PUBLIC_DOUBLE_ARRAYS(CASE_PTR)
-#undef CASE_PTR
-  default: return NULL;
-  }
-}
 
 /* Common argument checks of pack and unpack. */
 static int check_args(disph_ctx *ctx, int pass, size_t nidx, const size_t *idx, const void *buf) {
@@ -170,7 +161,7 @@ DISPH_API int disph_ghost_pack(const disph_ctx *ctx_c, int pass, size_t nidx, co
         *o++ = ctx->S[k] * sch->q_per_S(ctx, k);
       } else {
         const int nc = ncomp(f[i]);
-        const double *src = field_array(ctx, f[i]);
+        const double *src = disph_field_ptr(ctx, f[i]);
         for (int c = 0; c < nc; c++) *o++ = src[(size_t)nc * k + c];
       }
     }
@@ -332,7 +323,7 @@ DISPH_API int disph_ghost_unpack(disph_ctx *ctx, int pass, size_t nidx, const si
       } else if (f[i] == DISPH_FIELD_Q) {
         q = *o++; /* stored as S, after Z */
       } else {
-        double *dst = field_array(ctx, f[i]);
+        double *dst = disph_field_ptr(ctx, f[i]);
         for (int c = 0; c < nc; c++, o++) dst[(size_t)nc * k + c] = (nc == 3 && c >= ctx->dim) ? 0.0 : *o;
       }
     }

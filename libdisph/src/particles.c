@@ -154,7 +154,8 @@ DISPH_API int disph_set_particles(disph_ctx *ctx, size_t n, const double *pos, c
   return DISPH_OK;
 }
 
-static double *field_ptr(const disph_ctx *ctx, int field) {
+/* The array behind a public double field (NULL for another id). */
+double *disph_field_ptr(const disph_ctx *ctx, int field) {
   switch (field) {
 #define CASE_PTR(m, nc, id, name, kind, check) \
   case id: return ctx->m;
@@ -189,7 +190,7 @@ DISPH_API int disph_set_field(disph_ctx *ctx, int field, size_t n, const double 
     return disph_ctx_seterr(ctx, DISPH_ERR_STATE,
                             "dimension or periodicity changed: call disph_set_particles again");
   if ((rc = check_array(ctx, field, data, n, nc, kind, dim, lo, len, per))) return rc;
-  double *dst = field_ptr(ctx, field);
+  double *dst = disph_field_ptr(ctx, field);
   const int is_input = is_state_field(field);
   if (!is_input && ctx->nactive == 0)
     return disph_ctx_seterr(ctx, DISPH_ERR_STATE,
@@ -334,7 +335,7 @@ DISPH_API int disph_get_field(const disph_ctx *ctx_c, int field, size_t n, doubl
   int rc = need_particles(ctx, n);
   if (rc) return rc;
   if (!out) return disph_ctx_seterr(ctx, DISPH_ERR_INVALID_ARG, "out is NULL");
-  if (field == DISPH_FIELD_FLAGS || field == DISPH_FIELD_MATERIAL || !field_ptr(ctx, field))
+  if (field == DISPH_FIELD_FLAGS || field == DISPH_FIELD_MATERIAL || !disph_field_ptr(ctx, field))
     return disph_ctx_seterr(ctx, DISPH_ERR_INVALID_ARG, "field %d cannot be read as double", field);
   const int is_force = is_force_field(field);
   const int is_density = !is_state_field(field) && !is_force;
@@ -353,7 +354,7 @@ DISPH_API int disph_get_field(const disph_ctx *ctx_c, int field, size_t n, doubl
                             "or the last pass failed): call disph_compute_density",
                             disph_field_name(field));
   const int nc = disph_field_components(field);
-  const double *src = field_ptr(ctx, field);
+  const double *src = disph_field_ptr(ctx, field);
   const int is_q = field == DISPH_FIELD_Q;
   const int all = is_state_field(field) || ctx->nactive == 0;
   for (size_t k = 0; k < n; k++) {

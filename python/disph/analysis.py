@@ -10,6 +10,7 @@
 * :func:`radial_profile` -- binned radial profiles (Sedov).
 * :func:`colour_field_periodic`, :func:`mixing_fraction` -- SPH colour field of
   a particle label on a periodic 2D grid and the area where it is mixed (KH).
+* :func:`mass_density` -- one SPH mass-density estimator for every formulation.
 """
 from __future__ import annotations
 
@@ -303,3 +304,20 @@ def mixing_fraction(pos, h, mass, colour, cells=128, box=((0.0, 0.0), (1.0, 1.0)
     c, _, _ = colour_field_periodic(pos, h, mass, colour, cells, box, kernel)
     mixed = (c > low) & (c < high)
     return float(np.count_nonzero(mixed) / c.size)
+
+
+def mass_density(scene, pos, u, h, threads=1):
+    """SPH mass density sum_j m_j W(r_ij, h_i) of particles at ``pos``
+    (standard SPH estimator, no grad-h, the library's default neighbour
+    number): one estimator applied to every formulation's final particles,
+    so it measures where the mass is, independently of how a formulation
+    estimates its own density (DISPH: q/u)."""
+    from .core import Context
+
+    ctx = Context(scheme="ssph", kernel="cubic", dim=scene.dim, gradh=False, box=scene.box,
+                  periodic=scene.periodic, threads=threads, gamma=scene.gamma)
+    try:
+        ctx.set_particles(pos, None, scene.mass, u, h)
+        return ctx.density()["rho"]
+    finally:
+        ctx.close()

@@ -60,7 +60,7 @@ from . import errors as _err
 from . import kernels as _kernels
 from . import scenes as _scenes
 from . import sedov as _sedov
-from .analysis import blob_surviving_fraction, kh_mode_amplitude, square_shape
+from .analysis import blob_surviving_fraction, kh_mode_amplitude, mass_density, square_shape
 from .exact import RiemannSolver, sod_tube_solution
 from .scenes import Scene
 
@@ -489,20 +489,6 @@ def _sedov_measure(setup, state, store, ref):
               "peak_density": float(prof_rho[k]) if np.isfinite(prof_rho[k]) else float("nan")}
     return Measure("rho_l1_mean", err, extras, {"r": rc, "rho": prof_rho, "rho_mass": prof_mass,
                                                 "R": sol.R})
-
-
-def mass_density(scene, pos, u, h, threads=1):
-    """The SPH mass density sum_j m_j W(r_ij, h_i) (SSPH estimator, no grad-h)
-    of particles at pos: where the mass is, whatever the formulation."""
-    from .core import Context
-
-    ctx = Context(scheme="ssph", kernel="cubic", dim=scene.dim, gradh=False, box=scene.box,
-                  periodic=scene.periodic, threads=threads, gamma=scene.gamma)
-    try:
-        ctx.set_particles(pos, None, scene.mass, u, h)
-        return ctx.density()["rho"]
-    finally:
-        ctx.close()
 
 
 # ---- hydrostatic squares -------------------------------------------------------

@@ -5,6 +5,8 @@ import math
 
 import numpy as np
 
+from ..analysis import mass_density  # noqa: F401  (re-exported: disph.report.mass_density)
+
 
 
 def l1_mean(value, reference, volume, select=None):
@@ -54,19 +56,4 @@ def time_to_reach(walls, errs, target):
     return float("nan"), "not reached"
 
 
-def mass_density(scene, pos, u, h, threads=1):
-    """SPH mass density sum_j m_j W(r_ij, h_i) of particles at ``pos``
-    (standard SPH estimator, no grad-h, the library's default neighbour
-    number): one estimator applied to every formulation's final particles,
-    so it measures where the mass is, independently of how a formulation
-    estimates its own density (DISPH: q/u)."""
-    from ..core import Context
-
-    ctx = Context(scheme="ssph", kernel="cubic", dim=scene.dim, gradh=False, box=scene.box,
-                  periodic=scene.periodic, threads=threads, gamma=scene.gamma)
-    try:
-        ctx.set_particles(pos, None, scene.mass, u, h)
-        return ctx.density()["rho"]
-    finally:
-        ctx.close()
 

@@ -160,11 +160,11 @@ bench: $(BUILD)/bench/bench_eval $(BUILD)/bench/bench_step
 	OMP_PROC_BIND=false $(BUILD)/bench/bench_step
 	$(BUILD)/bench/bench_step --memory 128
 
-$(BUILD)/bench/bench_step: bench/bench_step.c $(STLIB)
+$(BUILD)/bench/bench_step: bench/bench_step.c bench/bench_common.h $(STLIB)
 	mkdir -p $(BUILD)/bench
 	$(CC) $(CFLAGS_ALL) -o $@ $< $(STLIB) $(LDLIBS)
 
-$(BUILD)/bench/bench_eval: bench/bench_eval.c $(STLIB)
+$(BUILD)/bench/bench_eval: bench/bench_eval.c bench/bench_common.h $(STLIB)
 	mkdir -p $(BUILD)/bench
 	$(CC) $(CFLAGS_ALL) -o $@ $< $(STLIB) $(LDLIBS)
 

@@ -24,30 +24,7 @@
 
 #include "disph.h"
 
-#ifndef M_PI
-#define M_PI 3.14159265358979323846
-#endif
-
-static double now(void) {
-  struct timespec ts;
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return ts.tv_sec + 1e-9 * ts.tv_nsec;
-}
-
-static double urand(unsigned long long *s) {
-  *s = *s * 6364136223846793005ULL + 1442695040888963407ULL;
-  return (double)(*s >> 11) / 9007199254740992.0;
-}
-
-#define CHECK(x)                                                                         \
-  do {                                                                                   \
-    int rc_ = (x);                                                                       \
-    if (rc_) {                                                                           \
-      fprintf(stderr, "%s failed: %s (%s)\n", #x, disph_status_string(rc_),              \
-              disph_ctx_last_error(ctx));                                                \
-      exit(1);                                                                           \
-    }                                                                                    \
-  } while (0)
+#include "bench_common.h"
 
 typedef struct gas {
   size_t n;

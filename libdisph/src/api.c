@@ -146,11 +146,34 @@ DISPH_API int disph_step(disph_ctx *ctx, double dt_max, double *dt_taken) {
   const char *const WHY[4] = {"Courant CFL 2h/vsig", "acceleration C_FORCE sqrt(2h/|a|)",
                               "energy C_ENERGY u/|du/dt|",
                               gd ? sch->weight_dt_name : ""};
-  for (size_t k = 0; k < n && !rc; k++) {
-    if ((ctx->flags[k] & DISPH_FLAG_FIXED) || !ctx->active[k]) continue; /* fixed or ghost */
-    int w;
-    const double d = disph_particle_dt(ctx, sch, k, &w);
-    if (d < dt || !(d == d)) dt = d, kmin = k, why = w;
+  /* The per-particle work of the step runs in parallel over fixed chunks of
+   * DISPH_CHUNK particles whose results are combined in chunk order, so
+   * that every outcome (the particle that sets dt, the first failure, the
+   * clipped energy's sum) is the same for any thread count. */
+  const size_t nch = disph_nchunks(n);
+  const int nt = DISPH_PAR_THREADS(ctx, n);
+  (void)nt; /* unused without OpenMP */
+  disph_chunk_res *cr = disph_malloc((nch ? nch : 1) * sizeof *cr);
+  if (!cr) {
+    rc = disph_ctx_seterr(ctx, DISPH_ERR_NOMEM, "out of memory in disph_step");
+    goto out;
+  }
+  if (!rc) {
+#pragma omp parallel for num_threads(nt) schedule(static)
+    for (size_t c = 0; c < nch; c++) {
+      disph_chunk_res r = {dt_max, n, 0, 0, 0.0};
+      const size_t k1 = disph_chunk_end(c, n);
+      for (size_t k = c * DISPH_CHUNK; k < k1; k++) {
+        if ((ctx->flags[k] & DISPH_FLAG_FIXED) || !ctx->active[k]) continue; /* fixed or ghost */
+        int w;
+        const double d = disph_particle_dt(ctx, sch, k, &w);
+        if (d < r.x || !(d == d)) r.x = d, r.k = k, r.why = w;
+      }
+      cr[c] = r;
+    }
+    /* the serial rule (the first smallest, the last NaN) over the chunks */
+    for (size_t c = 0; c < nch; c++)
+      if (cr[c].x < dt || !(cr[c].x == cr[c].x)) dt = cr[c].x, kmin = cr[c].k, why = cr[c].why;
   }
   if (rc) {
     /* the opening passes failed: the other processes still meet us at DT */
@@ -183,8 +206,12 @@ DISPH_API int disph_step(disph_ctx *ctx, double dt_max, double *dt_taken) {
     }
   }
   /* every process agrees on the step (and on stopping) */
-  if ((rc = disph_exchange(ctx, DISPH_EXCHANGE_DT, rc, &dt))) goto out;
+  if ((rc = disph_exchange(ctx, DISPH_EXCHANGE_DT, rc, &dt))) {
+    free(cr);
+    goto out;
+  }
   if (!(dt > 0 && dt <= dt_max)) {
+    free(cr);
     rc = disph_ctx_seterr(ctx, DISPH_ERR_NONPHYSICAL,
                           "the exchange function returned the time step %g (must be in (0, %g])",
                           dt, dt_max);
@@ -199,10 +226,11 @@ DISPH_API int disph_step(disph_ctx *ctx, double dt_max, double *dt_taken) {
   double *bk = disph_malloc((NB + (sw ? 1 : 0)) * n * sizeof *bk), *vh = disph_malloc(NV * n * sizeof *vh);
   double *dv0 = sw ? disph_malloc(2 * n * sizeof *dv0) : NULL, *al0 = dv0 ? dv0 + n : NULL;
   if (!bk || !vh || (sw && !dv0)) {
-    free(bk), free(vh), free(dv0);
+    free(bk), free(vh), free(dv0), free(cr);
     rc = disph_ctx_seterr(ctx, DISPH_ERR_NOMEM, "out of memory in disph_step");
     goto out;
   }
+#pragma omp parallel for num_threads(nt) schedule(static)
   for (size_t k = 0; k < n; k++) {
     const size_t i = (size_t)ctx->order[k];
     for (int d = 0; d < 3; d++) bk[NB * i + d] = ctx->pos[3 * k + d], bk[NB * i + 3 + d] = ctx->vel[3 * k + d];
@@ -217,25 +245,36 @@ DISPH_API int disph_step(disph_ctx *ctx, double dt_max, double *dt_taken) {
   size_t kdrift = n; /* the first particle that drifts to a non-finite position */
   int ddrift = 0;
   double vdrift = 0;
-  for (size_t k = 0; k < n; k++) {
-    if ((ctx->flags[k] & DISPH_FLAG_FIXED) || !ctx->active[k]) continue; /* no kick, no drift */
-    double *x = ctx->pos + 3 * k, *v = ctx->vel + 3 * k, *hk = vh + NV * (size_t)ctx->order[k];
-    const double *a = ctx->acc + 3 * k;
-    for (int d = 0; d < dim; d++) {
-      hk[d] = v[d] + a[d] * hdt;
-      x[d] += hk[d] * dt;
-      if (ctx->periodic[d]) x[d] = disph_wrap(x[d], ctx->box_lo[d], ctx->box_len[d]);
-      if (!isfinite(x[d]) && kdrift == n) kdrift = k, ddrift = d, vdrift = hk[d];
-      v[d] += a[d] * dt; /* predicted velocity for the force evaluation */
+#pragma omp parallel for num_threads(nt) schedule(static)
+  for (size_t c = 0; c < nch; c++) {
+    disph_chunk_res r = {0.0, n, 0, 0, 0.0};
+    const size_t k1 = disph_chunk_end(c, n);
+    for (size_t k = c * DISPH_CHUNK; k < k1; k++) {
+      if ((ctx->flags[k] & DISPH_FLAG_FIXED) || !ctx->active[k]) continue; /* no kick, no drift */
+      double *x = ctx->pos + 3 * k, *v = ctx->vel + 3 * k, *hk = vh + NV * (size_t)ctx->order[k];
+      const double *a = ctx->acc + 3 * k;
+      for (int d = 0; d < dim; d++) {
+        hk[d] = v[d] + a[d] * hdt;
+        x[d] += hk[d] * dt;
+        if (ctx->periodic[d]) x[d] = disph_wrap(x[d], ctx->box_lo[d], ctx->box_len[d]);
+        if (!isfinite(x[d]) && r.k == n) r.k = k, r.why = d, r.x = hk[d];
+        v[d] += a[d] * dt; /* predicted velocity for the force evaluation */
+      }
+      double dummy = 0; /* the predictor's clip is not energy the run keeps */
+      hk[3] = disph_kick_u(ctx->u[k], ctx->dudt[k], hdt, ufl, &r.clips, ctx->mass[k], &r.added);
+      ctx->u[k] = disph_kick_u(ctx->u[k], ctx->dudt[k], dt, ufl, &r.clips, ctx->mass[k], &dummy);
+      if (gd) {
+        const double u0 = bk[NB * (size_t)ctx->order[k] + 6], z0 = ctx->Z[k];
+        hk[4] = sch->kick_weight(ctx, k, z0, u0, hk[3], hdt);
+        ctx->Z[k] = sch->kick_weight(ctx, k, z0, u0, ctx->u[k], dt); /* predicted */
+      }
     }
-    double dummy = 0; /* the predictor's clip is not energy the run keeps */
-    hk[3] = disph_kick_u(ctx->u[k], ctx->dudt[k], hdt, ufl, &clips, ctx->mass[k], &added);
-    ctx->u[k] = disph_kick_u(ctx->u[k], ctx->dudt[k], dt, ufl, &clips, ctx->mass[k], &dummy);
-    if (gd) {
-      const double u0 = bk[NB * (size_t)ctx->order[k] + 6], z0 = ctx->Z[k];
-      hk[4] = sch->kick_weight(ctx, k, z0, u0, hk[3], hdt);
-      ctx->Z[k] = sch->kick_weight(ctx, k, z0, u0, ctx->u[k], dt); /* predicted */
-    }
+    cr[c] = r;
+  }
+  for (size_t c = 0; c < nch; c++) {
+    clips += cr[c].clips;
+    added += cr[c].added;
+    if (kdrift == n && cr[c].k < n) kdrift = cr[c].k, ddrift = cr[c].why, vdrift = cr[c].x;
   }
   /* v dt beyond the double range (|v| ~ 1e300 with a long step; found by
    * tests/fuzz): stop with the particle, before any pass sees inf or NaN */
@@ -254,29 +293,55 @@ DISPH_API int disph_step(disph_ctx *ctx, double dt_max, double *dt_taken) {
   rc = disph_exchange(ctx, DISPH_EXCHANGE_FORCE, rc, NULL); /* the ghosts' density outputs */
   if (!rc) rc = disph_forces_run(ctx);
   if (!rc) {
-    for (size_t k = 0; k < n; k++) {
-      const size_t i = (size_t)ctx->order[k];
-      if ((ctx->flags[k] & DISPH_FLAG_FIXED) || !ctx->active[k]) continue;
-      double *v = ctx->vel + 3 * k;
-      const double *a = ctx->acc + 3 * k;
-      for (int d = 0; d < dim; d++) v[d] = vh[NV * i + d] + a[d] * hdt;
-      ctx->u[k] = disph_kick_u(vh[NV * i + 3], ctx->dudt[k], hdt, ufl, &clips, ctx->mass[k], &added);
-      if (gd) ctx->Z[k] = sch->kick_weight(ctx, k, vh[NV * i + 4], vh[NV * i + 3], ctx->u[k], hdt);
-      if (ctx->u[k] < DISPH_U_COLLAPSE) { /* before q/u or m u leave the double range */
+    /* closing kicks; a chunk stops at its first failure (1: u collapsed,
+     * 2: non-finite), the first over all chunks is reported (the state is
+     * restored from the backup either way) */
+#pragma omp parallel for num_threads(nt) schedule(static)
+    for (size_t c = 0; c < nch; c++) {
+      disph_chunk_res r = {0.0, n, 0, 0, 0.0};
+      const size_t k1 = disph_chunk_end(c, n);
+      for (size_t k = c * DISPH_CHUNK; k < k1; k++) {
+        const size_t i = (size_t)ctx->order[k];
+        if ((ctx->flags[k] & DISPH_FLAG_FIXED) || !ctx->active[k]) continue;
+        double *v = ctx->vel + 3 * k;
+        const double *a = ctx->acc + 3 * k;
+        for (int d = 0; d < dim; d++) v[d] = vh[NV * i + d] + a[d] * hdt;
+        ctx->u[k] = disph_kick_u(vh[NV * i + 3], ctx->dudt[k], hdt, ufl, &r.clips, ctx->mass[k],
+                                 &r.added);
+        if (gd) ctx->Z[k] = sch->kick_weight(ctx, k, vh[NV * i + 4], vh[NV * i + 3], ctx->u[k], hdt);
+        if (ctx->u[k] < DISPH_U_COLLAPSE) { /* before q/u or m u leave the double range */
+          r.k = k, r.why = 1;
+          break;
+        }
+        if (!isfinite(ctx->u[k]) || (gd && !(ctx->Z[k] > 0 && isfinite(ctx->Z[k]))) ||
+            !isfinite(v[0]) || !isfinite(v[1]) || !isfinite(v[2])) {
+          r.k = k, r.why = 2;
+          break;
+        }
+      }
+      cr[c] = r;
+    }
+    size_t kf = n;
+    int kind = 0;
+    for (size_t c = 0; c < nch; c++) {
+      clips += cr[c].clips;
+      added += cr[c].added;
+      if (kf == n && cr[c].k < n) kf = cr[c].k, kind = cr[c].why;
+    }
+    if (kf < n) {
+      const size_t i = (size_t)ctx->order[kf];
+      if (kind == 1)
         rc = disph_ctx_seterr(ctx, DISPH_ERR_NONPHYSICAL,
                               "u of particle %zu collapsed to %g (from %g at the step's start, "
                               "du/dt = %g): a particle cooling without bound; grad-h terms, "
                               "zeta < 1 (gdisph) or U_FLOOR stop it",
-                              i, ctx->u[k], bk[NB * i + 6], ctx->dudt[k]);
-        break;
-      }
-      if (!isfinite(ctx->u[k]) || (gd && !(ctx->Z[k] > 0 && isfinite(ctx->Z[k]))) || !isfinite(v[0]) || !isfinite(v[1]) || !isfinite(v[2])) {
+                              i, ctx->u[kf], bk[NB * i + 6], ctx->dudt[kf]);
+      else
         rc = disph_ctx_seterr(ctx, DISPH_ERR_NONPHYSICAL,
                               "particle %zu has a non-finite velocity or energy after the step", i);
-        break;
-      }
     }
   }
+  free(cr);
   rc = disph_exchange(ctx, DISPH_EXCHANGE_END, rc, &dt);
   if (rc) { /* restore the state before the step */
     for (size_t k = 0; k < n; k++) {

@@ -600,6 +600,15 @@ int disph_cand_fill(const disph_ctx *ctx, disph_cand *b, const disph_range *rng,
     }
     n += cnt;
   }
+  /* Keep only the candidates nearer to [lo, hi] than R (with use_reach:
+   * than max(R, 2h_j), 2h_j from aux = (2h_j)^2): most particles of a range
+   * near the box lie beyond it.  One left out is farther than R from every
+   * point of [lo, hi], so it is in no list the caller builds from the
+   * buffer (rounding is monotonic: for x_i in [lo, hi] the computed box
+   * distance never exceeds the computed pair distance); the rest keep their
+   * order, so no result changes.  It cuts the candidates each particle of
+   * the leaf scans by about 2/3. */
+  n = disph_cand_compact(b->x, b->y, b->z, b->a, b->j, n, lo, hi, R * R, use_reach);
   if (cand_reserve(b, n + DISPH_LANES)) return -1;
   for (; n % DISPH_LANES; n++) {
     b->x[n] = b->y[n] = b->z[n] = INFINITY;

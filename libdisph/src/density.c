@@ -42,6 +42,7 @@ typedef struct scratch {
   int no, co;
   disph_cand ob; /* candidates of a particle's own walk */
   double *r, *w, *dw; /* list: distance, weight, w'(s) of the last sums */
+  double *w2;         /* list: the formulation's weights (h from the number density) */
   int *ix;            /* list: index into the candidate buffer */
   int nl, nlp, cl;    /* list length, padded to DISPH_LANES, capacity */
 } scratch;
@@ -58,7 +59,9 @@ static int grow_list(scratch *s, int need) {
   if (dw) s->dw = dw;
   int *ix = disph_realloc(s->ix, (size_t)c * sizeof *ix);
   if (ix) s->ix = ix;
-  if (!r || !w || !dw || !ix) return -1;
+  double *w2 = disph_realloc(s->w2, (size_t)c * sizeof *w2);
+  if (w2) s->w2 = w2;
+  if (!r || !w || !dw || !ix || !w2) return -1;
   s->cl = c;
   return 0;
 }
@@ -66,8 +69,10 @@ static int grow_list(scratch *s, int need) {
 /* Neighbour list of the particle at xi within radius R from the candidates
  * b: distances of 64 candidates at a time with a bit mask of those inside,
  * whose set bits are then stored in ascending order; padded with
- * zero-weight entries at r = 2R up to DISPH_LANES. */
-static int build_list(scratch *s, const disph_cand *b, const double *xi, double R) {
+ * zero-weight entries at r = 2R up to DISPH_LANES.  The weights are the
+ * candidates' (b->a), and with sw also sw_j in w2. */
+static int build_list(scratch *s, const disph_cand *b, const double *xi, double R,
+                      const double *sw) {
   const int nb = b->n;
   if (grow_list(s, nb + DISPH_LANES)) return -1;
   const double R2 = R * R, x0 = xi[0], y0 = xi[1], z0 = xi[2];
@@ -87,6 +92,12 @@ static int build_list(scratch *s, const disph_cand *b, const double *xi, double 
   const double *restrict ba = b->a;
   double *restrict wl = s->w;
   for (int m = 0; m < nlp; m++) wl[m] = m < nl ? ba[il[m]] : 0.0;
+  if (sw) {
+    const int *restrict bj = b->j;
+    double *restrict w2 = s->w2;
+    for (int m = 0; m < nl; m++) w2[m] = sw[bj[il[m]]];
+    for (int m = nl; m < nlp; m++) w2[m] = 0.0;
+  }
 #ifdef DISPH_SIMD
   for (int m = 0; m < nlp; m += DISPH_LANES) {
     disph_v2d v;
@@ -104,9 +115,12 @@ static int build_list(scratch *s, const disph_cand *b, const double *xi, double 
 
 /* X = sum w ws(s), Y = - sum w s ws'(s), count of s < 1, at smoothing length
  * h; w'(s) of every entry is kept in s->dw.  One partial sum per lane
- * (entry m goes to lane m mod DISPH_LANES), added in a fixed order. */
+ * (entry m goes to lane m mod DISPH_LANES), added in a fixed order.  With
+ * TWO (sums2) the same loop also gives X2 = sum w2 ws(s), Y2 = - sum w2 s
+ * ws'(s): the formulation's sum S at the h that the number density fixes,
+ * bit for bit what sums() gives with w2 as the weights. */
 #ifdef DISPH_SIMD
-#define SUMS_LOOP(T, D1)                                                                  \
+#define SUMS_BODY(T, D1, TWO)                                                             \
   for (int m = 0; m < nlp; m += DISPH_LANES) {                                           \
     disph_v2d q, wv, ws, dws;                                                            \
     DISPH_V2_LOAD(q, r + m);                                                             \
@@ -116,10 +130,16 @@ static int build_list(scratch *s, const disph_cand *b, const double *xi, double 
     DISPH_V2_STORE(dwl + m, dws);                                                        \
     x += wv * ws;                                                                        \
     y -= wv * q * dws;                                                                   \
+    if (TWO) {                                                                           \
+      disph_v2d wv2;                                                                     \
+      DISPH_V2_LOAD(wv2, w2 + m);                                                        \
+      x2 += wv2 * ws;                                                                    \
+      y2 -= wv2 * q * dws;                                                               \
+    }                                                                                    \
     c -= (disph_v2i)(q < 1.0);                                                           \
   }
 #else
-#define SUMS_LOOP(T, D1)                                                                  \
+#define SUMS_BODY(T, D1, TWO)                                                             \
   for (int m = 0; m < nlp; m += DISPH_LANES)                                             \
     for (int l = 0; l < DISPH_LANES; l++) {                                              \
       const double q = r[m + l] * i2h;                                                   \
@@ -128,25 +148,43 @@ static int build_list(scratch *s, const disph_cand *b, const double *xi, double 
       dwl[m + l] = dws;                                                                  \
       x[l] += w[m + l] * ws;                                                             \
       y[l] -= w[m + l] * q * dws;                                                        \
+      if (TWO) {                                                                         \
+        x2[l] += w2[m + l] * ws;                                                         \
+        y2[l] -= w2[m + l] * q * dws;                                                    \
+      }                                                                                  \
       c[l] += q < 1.0;                                                                   \
     }
 #endif
-static void sums(scratch *s, int type, int dim, double h, double *X, double *Y, int *cnt) {
+#define SUMS_LOOP1(T, D1) SUMS_BODY(T, D1, 0)
+#define SUMS_LOOP2(T, D1) SUMS_BODY(T, D1, 1)
+static inline void sums_impl(scratch *s, int type, int dim, double h, double *X, double *Y,
+                             int *cnt, double *X2, double *Y2, const int TWO) {
   const double i2h = 0.5 / h;
-  const double *restrict r = s->r, *restrict w = s->w;
+  const double *restrict r = s->r, *restrict w = s->w, *restrict w2 = s->w2;
   double *restrict dwl = s->dw;
   const int nlp = s->nlp;
 #ifdef DISPH_SIMD
-  disph_v2d x = DISPH_V2_SET1(0.0), y = DISPH_V2_SET1(0.0);
+  disph_v2d x = DISPH_V2_SET1(0.0), y = DISPH_V2_SET1(0.0), x2 = x, y2 = y;
   disph_v2i c = {0, 0};
 #else
-  double x[DISPH_LANES] = {0}, y[DISPH_LANES] = {0};
+  double x[DISPH_LANES] = {0}, y[DISPH_LANES] = {0}, x2[DISPH_LANES] = {0}, y2[DISPH_LANES] = {0};
   long long c[DISPH_LANES] = {0};
 #endif
-  DISPH_KERNEL_DISPATCH(type, dim, SUMS_LOOP);
+  if (TWO) DISPH_KERNEL_DISPATCH(type, dim, SUMS_LOOP2);
+  else DISPH_KERNEL_DISPATCH(type, dim, SUMS_LOOP1);
   *X = x[0] + x[1];
   *Y = y[0] + y[1];
+  if (TWO) *X2 = x2[0] + x2[1], *Y2 = y2[0] + y2[1];
   *cnt = (int)(c[0] + c[1]);
+}
+
+static void sums(scratch *s, int type, int dim, double h, double *X, double *Y, int *cnt) {
+  sums_impl(s, type, dim, h, X, Y, cnt, NULL, NULL, 0);
+}
+
+static void sums2(scratch *s, int type, int dim, double h, double *X, double *Y, int *cnt,
+                  double *X2, double *Y2) {
+  sums_impl(s, type, dim, h, X, Y, cnt, X2, Y2, 1);
 }
 
 /* Velocity divergence and curl sums of particle k from the list and the w'(s)
@@ -275,7 +313,7 @@ static void dens_fini(void *user, void *tls) {
 #pragma omp critical
   if (t->itmax > p->itmax_all) p->itmax_all = t->itmax;
   scratch *s = &t->s;
-  free(s->own), free(s->r), free(s->w), free(s->dw), free(s->ix);
+  free(s->own), free(s->r), free(s->w), free(s->dw), free(s->ix), free(s->w2);
   disph_cand_free(&s->ob);
 }
 
@@ -298,15 +336,18 @@ static int dens_leaf(void *user, void *tls, const disph_cand *lb, const disph_ce
     double h = ctx->h[k], R = L_MARGIN * 2.0 * h;
     if (R > Rl) R = Rl;
     const disph_cand *cur = lb; /* candidates the list was built from */
-    if (build_list(sp, cur, xi, R)) {
+    if (build_list(sp, cur, xi, R, hnum ? sw : NULL)) {
       fail = 1;
       break;
     }
-    double lo = 0, hi = INFINITY, X = 0, Y = 0;
+    double lo = 0, hi = INFINITY, X = 0, Y = 0, xs = 0, ys = 0;
     int cnt = 0, it, ok = 0, nonphys = 0;
     const char *why = "did not converge";
     for (it = 1; it <= maxit; it++) {
-      sums(sp, ktype, dim, h, &X, &Y, &cnt);
+      /* with h from the number density, S's sums ride along (those of the
+       * last iteration, at the h accepted, are S's) */
+      if (hnum) sums2(sp, ktype, dim, h, &X, &Y, &cnt, &xs, &ys);
+      else sums(sp, ktype, dim, h, &X, &Y, &cnt);
       const double G = CD[dim] * kd.sigma * X / wi;
       if (!isfinite(G)) { /* w_i negligible next to its neighbours' weights */
         why = "has a constraint weight too small against its neighbours' (u collapsed?)";
@@ -360,13 +401,13 @@ static int dens_leaf(void *user, void *tls, const disph_cand *lb, const disph_ce
           }
           cur = &sp->ob;
         }
-        if (build_list(sp, cur, xi, R)) {
+        if (build_list(sp, cur, xi, R, hnum ? sw : NULL)) {
           fail = 1;
           break;
         }
       } else if (4.0 * L_MARGIN * h < R) { /* list far too long: shorten it */
         R = L_MARGIN * 2.0 * h;
-        if (build_list(sp, cur, xi, R)) {
+        if (build_list(sp, cur, xi, R, hnum ? sw : NULL)) {
           fail = 1;
           break;
         }
@@ -407,10 +448,9 @@ static int dens_leaf(void *user, void *tls, const disph_cand *lb, const disph_ce
     for (int d = 0; d < dim; d++) norm *= i2h;
     double G = 0.0;
     if (hnum) { /* S with the formulation's weights at the solved h */
-      double xs, ys;
-      int cs;
-      for (int m = 0; m < sp->nl; m++) sp->w[m] = sw[cur->j[sp->ix[m]]]; /* padding keeps 0 */
-      sums(sp, ktype, dim, h, &xs, &ys, &cs); /* also for div v and curl v below */
+      /* the list's weights become the formulation's (div v, curl v below) */
+      double *wsw = sp->w;
+      sp->w = sp->w2, sp->w2 = wsw;
       /* Hopkins (2013): with n = sum W fixing h and S = sum w W,
        * G = (h/(D n)) dS/dh / (1 + (h/(D n)) dn/dh) = (Ys - D Xs) / Y */
       if (gradh) G = (ys - (double)dim * xs) / Y;
@@ -452,6 +492,15 @@ static int dens_leaf(void *user, void *tls, const disph_cand *lb, const disph_ce
     }
   }
   return fail ? -1 : 0;
+}
+
+/* a non-finite output of active particle k */
+static int dens_bad(const disph_ctx *ctx, const void *user, const double *aux, size_t k) {
+  (void)user, (void)aux;
+  return !(isfinite(ctx->S[k]) && isfinite(ctx->rho[k]) && isfinite(ctx->P[k]) &&
+           isfinite(ctx->cs[k]) && isfinite(ctx->divv[k]) && isfinite(ctx->curlv[k]) &&
+           isfinite(ctx->f[k]) && isfinite(ctx->G[k]) && isfinite(ctx->balsara[k]) &&
+           isfinite(ctx->h[k]));
 }
 
 int disph_density_pass(disph_ctx *ctx, const disph_scheme_def *sch) {
@@ -574,11 +623,12 @@ int disph_density_pass(disph_ctx *ctx, const disph_scheme_def *sch) {
   }
   ctx->h_iter_max = p->itmax_all;
   disph_cells_refresh_h(ctx);
-  /* never OK with a non-finite output */
-  for (size_t k = 0; k < n; k++) {
-    if (!ctx->active[k]) continue;
-    /* every field the pass writes (curl v, f, G and the Balsara factor too:
-     * tests/fuzz found curl v = inf with DISPH_OK) */
+  /* never OK with a non-finite output: every field the pass writes (curl v,
+   * f, G and the Balsara factor too: tests/fuzz found curl v = inf with
+   * DISPH_OK); the first such particle is named */
+  const size_t kbad = disph_first_bad(ctx, dens_bad, NULL, NULL);
+  if (kbad < n) {
+    const size_t k = kbad;
     const double v[10] = {ctx->S[k], ctx->rho[k], ctx->P[k], ctx->cs[k], ctx->divv[k],
                           ctx->curlv[k], ctx->f[k], ctx->G[k], ctx->balsara[k], ctx->h[k]};
     static const char *const what[10] = {"smoothed sum", "density", "pressure", "sound speed",

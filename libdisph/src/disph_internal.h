@@ -28,6 +28,9 @@ static inline int disph_omp_nthreads(void) { return 1; }
  * more than the loop below it). */
 #define DISPH_PAR_MIN 16384
 #define DISPH_PAR_THREADS(ctx, n) ((n) >= DISPH_PAR_MIN ? DISPH_NTHREADS(ctx) : 1)
+/* The final checks of a pass look at chunks of this many particles in
+ * parallel (the first bad particle is named whatever the thread count). */
+#define DISPH_CHECK_CHUNK 4096
 /* The neighbour loops run in parallel from this many particles. */
 #define DISPH_PAR_MIN_NGB 4096
 
@@ -258,6 +261,17 @@ typedef uint64_t (*disph_scan_r_fn)(const double *bx, const double *by, const do
 typedef uint64_t (*disph_scan_f_fn)(const double *bx, const double *by, const double *bz,
                                     const double *H2, int cnt, double x0, double y0, double z0,
                                     double Hi2, double *d2);
+/* bit m: the squared distance from candidate m to the box [lo, hi] is
+ * below R2 (use_a: below max(R2, (1 + 1e-9) a[m])), for disph_cand_fill */
+typedef uint64_t (*disph_scan_box_fn)(const double *bx, const double *by, const double *bz,
+                                      const double *a, int cnt, const double lo[3],
+                                      const double hi[3], double R2, int use_a);
+extern disph_scan_box_fn disph_scan_box;
+/* keep (in order, in place) the candidates whose bit scan_box sets; returns
+ * how many */
+typedef int (*disph_cand_compact_fn)(double *bx, double *by, double *bz, double *a, int *j, int n,
+                                     const double lo[3], const double hi[3], double R2, int use_a);
+extern disph_cand_compact_fn disph_cand_compact;
 extern disph_scan_r_fn disph_scan_r;
 extern disph_scan_f_fn disph_scan_f;
 int disph_scan_set_level(int level);
@@ -359,6 +373,14 @@ typedef struct disph_scheme_def {
 const disph_scheme_def *disph_scheme_get(int scheme);
 extern const disph_scheme_def disph_scheme_ssph, disph_scheme_disph, disph_scheme_gdisph,
     disph_scheme_disph_eos;
+
+/* particles.c: the first active particle k (sorted order) with bad(ctx,
+ * user, aux, k) != 0, or n; looked for in parallel over chunks of
+ * DISPH_CHECK_CHUNK, so the answer does not depend on the thread count */
+size_t disph_first_bad(const disph_ctx *ctx,
+                       int (*bad)(const disph_ctx *ctx, const void *user, const double *aux,
+                                  size_t k),
+                       const void *user, const double *aux);
 
 /* particles.c: the array behind a public double field id, or NULL */
 double *disph_field_ptr(const disph_ctx *ctx, int field);

@@ -274,6 +274,15 @@ static int force_leaf(void *user, void *tls, const disph_cand *cb, const disph_c
   return 0;
 }
 
+/* a non-finite output of active particle k */
+static int force_bad(const disph_ctx *ctx, const void *user, const double *dt, size_t k) {
+  (void)ctx;
+  const fout *o = user;
+  const double *a = o->acc + 3 * k;
+  return !(isfinite(a[0]) && isfinite(a[1]) && isfinite(a[2]) && isfinite(o->dudt[k]) &&
+           o->vsig[k] >= 0 && isfinite(o->vsig[k]) && isfinite(dt[k]));
+}
+
 int disph_forces_run(disph_ctx *ctx) {
   const size_t n = ctx->n;
   const int dim = ctx->dim;
@@ -354,20 +363,21 @@ int disph_forces_run(disph_ctx *ctx) {
     return disph_ctx_seterr(ctx, DISPH_ERR_NOMEM, "out of memory in the force pass");
   }
   if (ew) {
+#pragma omp parallel for num_threads(nt) schedule(static)
     for (size_t k = 0; k < n; k++)
       if (ctx->active[k]) sch->end_forces(ctx, k, o.duh[k]);
     free(o.duh);
   }
-  /* never OK with a non-finite output */
-  for (size_t k = 0; k < n; k++) {
-    if (!ctx->active[k]) continue;
+  /* never OK with a non-finite output: the first such particle is named */
+  const size_t kbad = disph_first_bad(ctx, force_bad, &o, dt);
+  if (kbad < n) {
+    const size_t k = kbad;
     const double *a = o.acc + 3 * k;
     const char *bad = !(isfinite(a[0]) && isfinite(a[1]) && isfinite(a[2])) ? "acceleration"
                       : !isfinite(o.dudt[k])                               ? "du/dt"
                       : !(o.vsig[k] >= 0 && isfinite(o.vsig[k]))           ? "signal velocity"
-                      : !isfinite(dt[k])                                   ? "Courant time step"
-                                                                           : NULL;
-    if (bad) { /* the message reads a and o.dudt: free them after it (the
+                                                                           : "Courant time step";
+    { /* the message reads a and o.dudt: free them after it (the
                   reverse order was a heap-use-after-free; found by tests/fuzz) */
       const int rc = disph_ctx_seterr(ctx, DISPH_ERR_NONPHYSICAL,
                                       "particle %d has a non-finite %s after the force pass (a = "

@@ -20,6 +20,23 @@ static inline double disph_kick_u(double u, double dudt, double dt, double floor
   return un;
 }
 
+/* Fixed chunks of particles for the parallel loops of a step: per-chunk
+ * results combined in chunk order do not depend on the thread count. */
+#define DISPH_CHUNK 4096
+static inline size_t disph_nchunks(size_t n) { return (n + DISPH_CHUNK - 1) / DISPH_CHUNK; }
+static inline size_t disph_chunk_end(size_t c, size_t n) {
+  return (c + 1) * DISPH_CHUNK < n ? (c + 1) * DISPH_CHUNK : n;
+}
+/* one chunk's result: a value, a particle (n: none), a reason, and the
+ * clipped-kick count and energy (disph_kick_u) */
+typedef struct disph_chunk_res {
+  double x;
+  size_t k;
+  int why;
+  long clips;
+  double added;
+} disph_chunk_res;
+
 static inline double disph_wrap(double x, double lo, double len) {
   if (x >= lo && x < lo + len) return x;
   double y = lo + fmod(x - lo, len);

@@ -366,3 +366,23 @@ DISPH_API int disph_get_field(const disph_ctx *ctx_c, int field, size_t n, doubl
   disph_ctx_clear_error(ctx);
   return DISPH_OK;
 }
+
+size_t disph_first_bad(const disph_ctx *ctx,
+                       int (*bad)(const disph_ctx *ctx, const void *user, const double *aux,
+                                  size_t k),
+                       const void *user, const double *aux) {
+  const size_t n = ctx->n, nch = (n + DISPH_CHECK_CHUNK - 1) / DISPH_CHECK_CHUNK;
+  size_t kbad = n;
+  const int nt = DISPH_PAR_THREADS(ctx, n);
+  (void)nt; /* unused without OpenMP */
+#pragma omp parallel for num_threads(nt) schedule(static) reduction(min : kbad)
+  for (size_t c = 0; c < nch; c++) {
+    const size_t k1 = (c + 1) * DISPH_CHECK_CHUNK < n ? (c + 1) * DISPH_CHECK_CHUNK : n;
+    for (size_t k = c * DISPH_CHECK_CHUNK; k < k1; k++)
+      if (ctx->active[k] && bad(ctx, user, aux, k)) {
+        if (k < kbad) kbad = k;
+        break;
+      }
+  }
+  return kbad;
+}

@@ -71,6 +71,24 @@ static uint64_t scan_f_c(const double *restrict bx, const double *restrict by,
   return word;
 }
 
+/* bit m: boxdist2(candidate m, [lo, hi]) < max(R2, use_a ? A_SLACK a[m] : 0) */
+#define A_SLACK (1.0 + 1e-9)
+static uint64_t scan_box_c(const double *restrict bx, const double *restrict by,
+                           const double *restrict bz, const double *restrict a, int cnt,
+                           const double lo[3], const double hi[3], double R2, int use_a) {
+  uint64_t word = 0;
+  for (int m = 0; m < cnt; m++) {
+    const double ax = lo[0] - bx[m], cx = bx[m] - hi[0], ay = lo[1] - by[m], cy = by[m] - hi[1];
+    const double az = lo[2] - bz[m], cz = bz[m] - hi[2];
+    double gx = ax > cx ? ax : cx, gy = ay > cy ? ay : cy, gz = az > cz ? az : cz;
+    gx = gx > 0 ? gx : 0.0, gy = gy > 0 ? gy : 0.0, gz = gz > 0 ? gz : 0.0;
+    const double q = gx * gx + gy * gy + gz * gz;
+    const double am = use_a ? A_SLACK * a[m] : 0.0;
+    word |= (uint64_t)((q < R2) | (q < am)) << m;
+  }
+  return word;
+}
+
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(DISPH_NO_SIMD_DISPATCH)
 #define DISPH_X86_DISPATCH 1
 #include <immintrin.h>
@@ -172,8 +190,89 @@ __attribute__((target("avx512f"))) static uint64_t scan_f_avx512(
   }
   return word;
 }
+
+__attribute__((target("avx2"))) static uint64_t scan_box_avx2(
+    const double *restrict bx, const double *restrict by, const double *restrict bz,
+    const double *restrict a, int cnt, const double lo[3], const double hi[3], double R2,
+    int use_a) {
+  const __m256d L0 = _mm256_set1_pd(lo[0]), L1 = _mm256_set1_pd(lo[1]), L2 = _mm256_set1_pd(lo[2]);
+  const __m256d H0 = _mm256_set1_pd(hi[0]), H1 = _mm256_set1_pd(hi[1]), H2 = _mm256_set1_pd(hi[2]);
+  const __m256d R = _mm256_set1_pd(R2), S = _mm256_set1_pd(use_a ? A_SLACK : 0.0),
+                zero = _mm256_setzero_pd();
+  uint64_t word = 0;
+  int m = 0;
+  for (; m + 4 <= cnt; m += 4) {
+    const __m256d x = _mm256_loadu_pd(bx + m), y = _mm256_loadu_pd(by + m),
+                  z = _mm256_loadu_pd(bz + m);
+    /* max(max(lo - x, x - hi), 0) per axis: max_pd(a, b) is a > b ? a : b,
+     * the ternaries of scan_box_c */
+    const __m256d gx = _mm256_max_pd(_mm256_max_pd(_mm256_sub_pd(L0, x), _mm256_sub_pd(x, H0)), zero);
+    const __m256d gy = _mm256_max_pd(_mm256_max_pd(_mm256_sub_pd(L1, y), _mm256_sub_pd(y, H1)), zero);
+    const __m256d gz = _mm256_max_pd(_mm256_max_pd(_mm256_sub_pd(L2, z), _mm256_sub_pd(z, H2)), zero);
+    const __m256d q = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(gx, gx), _mm256_mul_pd(gy, gy)),
+                                    _mm256_mul_pd(gz, gz));
+    const __m256d am = _mm256_mul_pd(S, use_a ? _mm256_loadu_pd(a + m) : zero);
+    const __m256d in = _mm256_or_pd(_mm256_cmp_pd(q, R, _CMP_LT_OQ), _mm256_cmp_pd(q, am, _CMP_LT_OQ));
+    word |= (uint64_t)(unsigned)_mm256_movemask_pd(in) << m;
+  }
+  if (m < cnt) word |= scan_box_c(bx + m, by + m, bz + m, a + m, cnt - m, lo, hi, R2, use_a) << m;
+  return word;
+}
+
+/* disph_cand_compact with AVX-512F: eight candidates a step, the kept ones
+ * stored with vcompress (in place: a block is loaded before anything is
+ * stored over it) */
+__attribute__((target("avx512f"))) static int cand_compact_avx512(
+    double *restrict bx, double *restrict by, double *restrict bz, double *restrict a,
+    int *restrict j, int n, const double lo[3], const double hi[3], double R2, int use_a) {
+  const __m512d L0 = _mm512_set1_pd(lo[0]), L1 = _mm512_set1_pd(lo[1]), L2 = _mm512_set1_pd(lo[2]);
+  const __m512d H0 = _mm512_set1_pd(hi[0]), H1 = _mm512_set1_pd(hi[1]), H2 = _mm512_set1_pd(hi[2]);
+  const __m512d R = _mm512_set1_pd(R2), S = _mm512_set1_pd(use_a ? A_SLACK : 0.0),
+                zero = _mm512_setzero_pd();
+  int w = 0;
+  for (int m = 0; m < n; m += 8) {
+    const __mmask8 ld = n - m >= 8 ? (__mmask8)0xff : (__mmask8)((1u << (n - m)) - 1u);
+    const __m512d x = _mm512_maskz_loadu_pd(ld, bx + m), y = _mm512_maskz_loadu_pd(ld, by + m),
+                  z = _mm512_maskz_loadu_pd(ld, bz + m), av = _mm512_maskz_loadu_pd(ld, a + m);
+    const __m512i jv = _mm512_maskz_loadu_epi32((__mmask16)ld, j + m);
+    const __m512d gx = _mm512_max_pd(_mm512_max_pd(_mm512_sub_pd(L0, x), _mm512_sub_pd(x, H0)), zero);
+    const __m512d gy = _mm512_max_pd(_mm512_max_pd(_mm512_sub_pd(L1, y), _mm512_sub_pd(y, H1)), zero);
+    const __m512d gz = _mm512_max_pd(_mm512_max_pd(_mm512_sub_pd(L2, z), _mm512_sub_pd(z, H2)), zero);
+    const __m512d q = _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(gx, gx), _mm512_mul_pd(gy, gy)),
+                                    _mm512_mul_pd(gz, gz));
+    const __mmask8 in = (__mmask8)((_mm512_cmp_pd_mask(q, R, _CMP_LT_OQ) |
+                                    _mm512_cmp_pd_mask(q, _mm512_mul_pd(S, av), _CMP_LT_OQ)) & ld);
+    _mm512_mask_compressstoreu_pd(bx + w, in, x);
+    _mm512_mask_compressstoreu_pd(by + w, in, y);
+    _mm512_mask_compressstoreu_pd(bz + w, in, z);
+    _mm512_mask_compressstoreu_pd(a + w, in, av);
+    _mm512_mask_compressstoreu_epi32(j + w, (__mmask16)in, jv);
+    w += __builtin_popcount((unsigned)in);
+  }
+  return w;
+}
 #endif
 
+static int cand_compact_c(double *restrict bx, double *restrict by, double *restrict bz,
+                          double *restrict a, int *restrict j, int n, const double lo[3],
+                          const double hi[3], double R2, int use_a) {
+  int w = 0;
+  for (int base = 0; base < n; base += 64) {
+    const int cnt = n - base < 64 ? n - base : 64;
+    uint64_t word = disph_scan_box(bx + base, by + base, bz + base, a + base, cnt, lo, hi, R2,
+                                   use_a);
+    while (word) {
+      const int m = base + DISPH_CTZ64(word);
+      word &= word - 1;
+      bx[w] = bx[m], by[w] = by[m], bz[w] = bz[m], a[w] = a[m], j[w] = j[m];
+      w++;
+    }
+  }
+  return w;
+}
+
+disph_cand_compact_fn disph_cand_compact = cand_compact_c;
+disph_scan_box_fn disph_scan_box = scan_box_c;
 disph_scan_r_fn disph_scan_r = scan_r_c;
 disph_scan_f_fn disph_scan_f = scan_f_c;
 static int scan_level = 0;
@@ -187,6 +286,10 @@ int disph_scan_set_level(int level) {
   if (level > 2) level = 2;
   disph_scan_r = level == 2 ? scan_r_avx512 : level == 1 ? scan_r_avx2 : scan_r_c;
   disph_scan_f = level == 2 ? scan_f_avx512 : level == 1 ? scan_f_avx2 : scan_f_c;
+  disph_scan_box = level >= 1 ? scan_box_avx2 : scan_box_c;
+  /* the compaction has no AVX2 form: AVX-512F whenever the CPU has it */
+  disph_cand_compact = __builtin_cpu_supports("avx512f") && level >= 1 ? cand_compact_avx512
+                                                                         : cand_compact_c;
 #else
   level = 0;
 #endif

@@ -331,8 +331,10 @@ static void test_conservation(void) {
 
 /* ---- 3. determinism ----------------------------------------------------- */
 
-/* n particles, formulation `scheme`, thread counts threads[0..nt) */
-static void determinism_run(size_t n, int scheme, const int *threads, int nt) {
+/* n particles, formulation `scheme`, thread counts threads[0..nt); after
+ * the passes, `steps` calls of disph_step (whose per-particle loops run
+ * over fixed chunks in parallel from 16384 particles) */
+static void determinism_run(size_t n, int scheme, const int *threads, int nt, int steps) {
   bf_params p;
   bf_params_default(&p);
   p.balsara = 1;
@@ -374,7 +376,8 @@ static void determinism_run(size_t n, int scheme, const int *threads, int nt) {
     disph_ctx *ctx = disph_ctx_create();
     CHECK(disph_ctx_set_param(ctx, DISPH_PARAM_NUM_THREADS, threads[t]) == 0, "threads %d",
           threads[t]);
-    const int rc = tu_run(ctx, &p, &s, 1);
+    int rc = tu_run(ctx, &p, &s, 1);
+    for (int st = 0; st < steps && rc == 0; st++) rc = disph_step(ctx, 1e-4, NULL);
     CHECK(rc == 0, "determinism %s threads=%d: run failed %d", disph_scheme_name(scheme),
           threads[t], rc);
     int ndiff = 0;
@@ -399,8 +402,8 @@ static void determinism_run(size_t n, int scheme, const int *threads, int nt) {
         hmin = fmin(hmin, ref[2][i]);
         hmax = fmax(hmax, ref[2][i]);
       }
-      printf("determinism %s N=%zu h %.3g..%.3g (ratio %.1f):", disph_scheme_name(scheme), n,
-             hmin, hmax, hmax / hmin);
+      printf("determinism %s N=%zu, %d steps, h %.3g..%.3g (ratio %.1f):",
+             disph_scheme_name(scheme), n, steps, hmin, hmax, hmax / hmin);
     } else if (rc == 0) {
       printf(" %d threads: %d/%d fields differ;", threads[t], ndiff, NF);
     }
@@ -418,9 +421,11 @@ static void test_determinism(void) {
   const size_t n = 3000;
 #endif
   const int t12[2] = {1, 2}, t123[3] = {1, 2, 3};
-  determinism_run(n, DISPH_SCHEME_DISPH, t12, 2);
-  determinism_run(n / 4, DISPH_SCHEME_SSPH, t123, 3);
-  determinism_run(n / 4, DISPH_SCHEME_GDISPH, t123, 3);
+  determinism_run(n, DISPH_SCHEME_DISPH, t12, 2, 0);
+  determinism_run(n / 4, DISPH_SCHEME_SSPH, t123, 3, 0);
+  determinism_run(n / 4, DISPH_SCHEME_GDISPH, t123, 3, 0);
+  /* stepping: above the parallel threshold, several chunks */
+  determinism_run(n, DISPH_SCHEME_GDISPH, t12, 2, 2);
 }
 
 int main(void) {

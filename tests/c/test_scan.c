@@ -4,7 +4,10 @@
  * for every run length 0 .. 64 (the vector tails), with candidates exactly on
  * the radius, at zero distance, at infinity (the padding) and NaN.  A
  * variant that fused a multiply-add, reordered the sum or lost a tail lane
- * would differ.  Then a 3D scene run with each variant gives the same bits. */
+ * would differ.  The box scan and the compaction of a leaf's candidates
+ * likewise, and the compaction keeps every candidate a list could take.  Then
+ * a 3D scene run with each variant, and without the compaction, gives the
+ * same bits. */
 #include <math.h>
 #include <stdint.h>
 #include <stdlib.h>
@@ -44,7 +47,102 @@ static uint64_t ref_f(const double *bx, const double *by, const double *bz, cons
   return w;
 }
 
+/* bit m: squared distance from candidate m to the box [lo, hi] below
+ * max(R2, use_a ? (1 + 1e-9) a[m] : 0) */
+static uint64_t ref_box(const double *bx, const double *by, const double *bz, const double *a,
+                        int cnt, const double lo[3], const double hi[3], double R2, int use_a) {
+  uint64_t w = 0;
+  for (int m = 0; m < cnt; m++) {
+    const double p[3] = {bx[m], by[m], bz[m]};
+    volatile double q = 0;
+    for (int d = 0; d < 3; d++) {
+      volatile double g = 0.0;
+      if (lo[d] - p[d] > p[d] - hi[d]) g = lo[d] - p[d];
+      else g = p[d] - hi[d];
+      if (!(g > 0)) g = 0.0;
+      volatile double g2 = g * g;
+      q = q + g2;
+    }
+    const double am = use_a ? (1.0 + 1e-9) * a[m] : 0.0;
+    if (q < R2 || q < am) w |= 1ULL << m;
+  }
+  return w;
+}
+
+static int keep_all(double *bx, double *by, double *bz, double *a, int *j, int n,
+                    const double lo[3], const double hi[3], double R2, int use_a) {
+  (void)bx, (void)by, (void)bz, (void)a, (void)j, (void)lo, (void)hi, (void)R2, (void)use_a;
+  return n;
+}
+
 enum { NB = 64 };
+
+/* The box scan and the compaction of the candidate buffer: against the
+ * reference bit for bit, and never dropping a candidate that some point of
+ * the box has within R (or within 2h_j with use_a) by the lists' own
+ * distance. */
+static void boxes(int level) {
+  unsigned long long seed = 99;
+  enum { NC = 200 };
+  double bx[NC], by[NC], bz[NC], a[NC], cx[NC], cy[NC], cz[NC], ca[NC];
+  int j[NC], cj[NC];
+  for (int trial = 0; trial < 300; trial++) {
+    double lo[3], hi[3];
+    for (int d = 0; d < 3; d++) {
+      lo[d] = urand(&seed), hi[d] = lo[d] + 0.3 * urand(&seed);
+      if (trial % 5 == 0) hi[d] = lo[d]; /* a point (a particle's own walk) */
+    }
+    const double R = 0.05 + 0.3 * urand(&seed), R2 = R * R;
+    const int use_a = trial % 2;
+    for (int m = 0; m < NC; m++) {
+      bx[m] = lo[0] + (urand(&seed) - 0.5) * 2.0;
+      by[m] = lo[1] + (urand(&seed) - 0.5) * 2.0;
+      bz[m] = lo[2] + (urand(&seed) - 0.5) * 2.0;
+      a[m] = 0.2 * urand(&seed);
+      j[m] = m;
+      if (m % 17 == 3) bx[m] = hi[0] + R, by[m] = lo[1], bz[m] = lo[2]; /* on the radius */
+      if (m % 23 == 5) bx[m] = lo[0], by[m] = hi[1], bz[m] = hi[2];     /* on the box */
+    }
+    for (int cnt = 0; cnt <= NB; cnt += (cnt < 10 ? 1 : 9)) {
+      const uint64_t w0 = ref_box(bx, by, bz, a, cnt, lo, hi, R2, use_a);
+      const uint64_t w1 = disph_scan_box(bx, by, bz, a, cnt, lo, hi, R2, use_a);
+      CHECK(w0 == w1, "level %d scan_box trial %d cnt %d: mask %llx, reference %llx", level,
+            trial, cnt, (unsigned long long)w1, (unsigned long long)w0);
+    }
+    for (int n = 0; n <= NC; n += (n < 20 ? 1 : 37)) {
+      memcpy(cx, bx, sizeof bx), memcpy(cy, by, sizeof by), memcpy(cz, bz, sizeof bz);
+      memcpy(ca, a, sizeof a), memcpy(cj, j, sizeof j);
+      const int w = disph_cand_compact(cx, cy, cz, ca, cj, n, lo, hi, R2, use_a);
+      int e = 0, ok = 1;
+      for (int m = 0; m < n; m++) {
+        const int in = (int)(ref_box(bx + m, by + m, bz + m, a + m, 1, lo, hi, R2, use_a) & 1u);
+        if (!in) continue;
+        if (e >= w || cx[e] != bx[m] || cy[e] != by[m] || cz[e] != bz[m] || ca[e] != a[m] ||
+            cj[e] != m)
+          ok = 0;
+        e++;
+      }
+      CHECK(ok && e == w, "level %d compact trial %d n %d: kept %d, expected %d (or order)",
+            level, trial, n, w, e);
+      /* no pair the lists would form is lost: points of the box at its
+       * corners and inside, the lists' distance test */
+      for (int t = 0; t < 9; t++) {
+        double x[3];
+        for (int d = 0; d < 3; d++)
+          x[d] = t < 8 ? ((t >> d) & 1 ? hi[d] : lo[d]) : lo[d] + urand(&seed) * (hi[d] - lo[d]);
+        for (int m = 0; m < n; m++) {
+          const double dx = bx[m] - x[0], dy = by[m] - x[1], dz = bz[m] - x[2];
+          const double q = dx * dx + dy * dy + dz * dz;
+          if (!(q < R2 || (use_a && q < a[m]))) continue;
+          int found = 0;
+          for (int c = 0; c < w; c++) found |= cj[c] == m;
+          CHECK(found, "level %d compact trial %d: candidate %d (r^2 = %g) dropped", level, trial,
+                m, q);
+        }
+      }
+    }
+  }
+}
 
 static void scans(int level) {
   unsigned long long seed = 77;
@@ -130,11 +228,18 @@ int main(void) {
     printf("scan level %d requested, %d available\n", level, set);
     if (set != level) continue;
     scans(level);
+    boxes(level);
     scene(got, n, side);
     CHECK(!memcmp(ref, got, 6 * n * sizeof *ref), "level %d: the scene differs from level %d",
           level, def);
   }
   disph_scan_set_level(def);
+  /* without the compaction of the candidates: the same bits */
+  const disph_cand_compact_fn keep = disph_cand_compact;
+  disph_cand_compact = keep_all;
+  scene(got, n, side);
+  disph_cand_compact = keep;
+  CHECK(!memcmp(ref, got, 6 * n * sizeof *ref), "the scene differs without the compaction");
   free(ref), free(got);
   return TEST_SUMMARY("test_scan");
 }

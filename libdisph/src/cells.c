@@ -608,8 +608,23 @@ int disph_cand_fill(const disph_ctx *ctx, disph_cand *b, const disph_range *rng,
    * distance never exceeds the computed pair distance); the rest keep their
    * order, so no result changes.  It cuts the candidates each particle of
    * the leaf scans by about 2/3. */
-  n = disph_cand_compact(b->x, b->y, b->z, b->a, b->j, n, lo, hi, R * R, use_reach);
+  n = disph_cand_compact(b->x, b->y, b->z, b->a, b->j, n, b->x, b->y, b->z, b->a, b->j, lo, hi,
+                         R * R, use_reach);
   if (cand_reserve(b, n + DISPH_LANES)) return -1;
+  for (; n % DISPH_LANES; n++) {
+    b->x[n] = b->y[n] = b->z[n] = INFINITY;
+    b->a[n] = 0.0;
+    b->j[n] = n > 0 ? b->j[n - 1] : 0;
+  }
+  b->n = n;
+  return 0;
+}
+
+int disph_cand_select(const disph_cand *src, disph_cand *b, const double lo[3],
+                      const double hi[3], double R, int use_reach) {
+  if (cand_reserve(b, src->n + DISPH_LANES)) return -1;
+  int n = disph_cand_compact(src->x, src->y, src->z, src->a, src->j, src->n, b->x, b->y, b->z,
+                             b->a, b->j, lo, hi, R * R, use_reach);
   for (; n % DISPH_LANES; n++) {
     b->x[n] = b->y[n] = b->z[n] = INFINITY;
     b->a[n] = 0.0;

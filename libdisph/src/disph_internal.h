@@ -219,6 +219,14 @@ int disph_cand_fill(const disph_ctx *ctx, disph_cand *b, const disph_range *rng,
                     const double lo[3], const double hi[3], double R, int use_reach,
                     const double *aux);
 
+/* Fill b with the candidates of src nearer than R to [lo, hi] (with
+ * use_reach: than max(R, 2h_j), src->a = (2h_j)^2), in src's order; padded.
+ * The set and order are those disph_cand_fill gives for [lo, hi] from the
+ * ranges src was filled from, when those cover [lo, hi] within R.
+ * Returns 0, or -1 when out of memory. */
+int disph_cand_select(const disph_cand *src, disph_cand *b, const double lo[3],
+                      const double hi[3], double R, int use_reach);
+
 /* Store the particles [start, start+count) unshifted after the b->n
  * candidates (b->n is unchanged): a particle's own entry for padding. */
 int disph_cand_append(const disph_ctx *ctx, disph_cand *b, int start, int count,
@@ -267,10 +275,13 @@ typedef uint64_t (*disph_scan_box_fn)(const double *bx, const double *by, const 
                                       const double *a, int cnt, const double lo[3],
                                       const double hi[3], double R2, int use_a);
 extern disph_scan_box_fn disph_scan_box;
-/* keep (in order, in place) the candidates whose bit scan_box sets; returns
- * how many */
-typedef int (*disph_cand_compact_fn)(double *bx, double *by, double *bz, double *a, int *j, int n,
-                                     const double lo[3], const double hi[3], double R2, int use_a);
+/* copy (in order) the candidates whose bit scan_box sets to o*; returns
+ * how many (in place, o* = the inputs, too) */
+typedef int (*disph_cand_compact_fn)(const double *bx, const double *by, const double *bz,
+                                     const double *a, const int *j, int n, double *ox,
+                                     double *oy, double *oz, double *oa, int *oj,
+                                     const double lo[3], const double hi[3], double R2,
+                                     int use_a);
 extern disph_cand_compact_fn disph_cand_compact;
 extern disph_scan_r_fn disph_scan_r;
 extern disph_scan_f_fn disph_scan_f;

@@ -1,9 +1,10 @@
 /* neighbours.c -- the neighbour loop shared by the density and force passes.
  *
- * One cell walk per group (disph_cells_walk) gives candidate ranges; each
- * leaf of the group gathers the particles of the ranges near it into a flat
- * buffer (disph_cand_fill) and hands it to the pass, which compacts each
- * particle's list from it.  Groups are shared out dynamically between
+ * One cell walk per group (disph_cells_walk) gives candidate ranges, whose
+ * particles near the group are gathered once into a flat buffer
+ * (disph_cand_fill); each leaf of the group takes from it those near its own
+ * box (disph_cand_select) and hands them to the pass, which compacts each
+ * particle's list from them.  Groups are shared out dynamically between
  * threads; each particle's sums depend only on its own list, so results do
  * not depend on the thread count. */
 #include <stdlib.h>
@@ -24,7 +25,8 @@ int disph_ngb_run(const disph_ctx *ctx, const disph_ngb_loop *lp) {
   {
     disph_range *rng = NULL;
     int nr = 0, cr = 0;
-    disph_cand cb;
+    disph_cand gb, cb; /* the group's candidates, a leaf's */
+    memset(&gb, 0, sizeof gb);
     memset(&cb, 0, sizeof cb);
     void *tls = lp->tls_size ? disph_calloc(1, lp->tls_size) : NULL;
     int fail = lp->tls_size && !tls;
@@ -41,8 +43,10 @@ int disph_ngb_run(const disph_ctx *ctx, const disph_ngb_loop *lp) {
       }
       if (Rg == 0) continue;
       nr = 0;
-      int bad = disph_cells_walk(ctx, c->lo, c->hi, Rg, lp->use_reach, &rng, &nr, &cr);
-      /* the leaves of the group follow it in the cell array (preorder) */
+      int bad = disph_cells_walk(ctx, c->lo, c->hi, Rg, lp->use_reach, &rng, &nr, &cr) ||
+                disph_cand_fill(ctx, &gb, rng, nr, c->lo, c->hi, Rg, lp->use_reach, lp->aux);
+      /* the leaves of the group follow it in the cell array (preorder);
+       * each takes from the group's candidates those near its own box */
       for (int lc = gi; !bad && lc < ctx->tree.ncells && ctx->tree.cells[lc].start < gend; lc++) {
         const disph_cell *lf = &ctx->tree.cells[lc];
         if (lf->left >= 0) continue;
@@ -50,7 +54,7 @@ int disph_ngb_run(const disph_ctx *ctx, const disph_ngb_loop *lp) {
         for (int k = lf->start; k < lf->start + lf->count; k++)
           if (ctx->active[k] && M2 * ctx->h[k] > Rl) Rl = M2 * ctx->h[k];
         if (Rl == 0) continue;
-        if (disph_cand_fill(ctx, &cb, rng, nr, lf->lo, lf->hi, Rl, lp->use_reach, lp->aux) ||
+        if (disph_cand_select(&gb, &cb, lf->lo, lf->hi, Rl, lp->use_reach) ||
             (lp->use_reach && disph_cand_append(ctx, &cb, lf->start, lf->count, lp->aux)) ||
             lp->leaf(lp->user, tls, &cb, lf, Rl))
           bad = 1;
@@ -64,6 +68,7 @@ int disph_ngb_run(const disph_ctx *ctx, const disph_ngb_loop *lp) {
     if (lp->fini && tls) lp->fini(lp->user, tls);
     free(tls);
     free(rng);
+    disph_cand_free(&gb);
     disph_cand_free(&cb);
   }
   return nomem ? -1 : 0;

@@ -220,11 +220,12 @@ __attribute__((target("avx2"))) static uint64_t scan_box_avx2(
 }
 
 /* disph_cand_compact with AVX-512F: eight candidates a step, the kept ones
- * stored with vcompress (in place: a block is loaded before anything is
+ * stored with vcompress (in place too: a block is loaded before anything is
  * stored over it) */
 __attribute__((target("avx512f"))) static int cand_compact_avx512(
-    double *restrict bx, double *restrict by, double *restrict bz, double *restrict a,
-    int *restrict j, int n, const double lo[3], const double hi[3], double R2, int use_a) {
+    const double *bx, const double *by, const double *bz, const double *a, const int *j, int n,
+    double *ox, double *oy, double *oz, double *oa, int *oj, const double lo[3],
+    const double hi[3], double R2, int use_a) {
   const __m512d L0 = _mm512_set1_pd(lo[0]), L1 = _mm512_set1_pd(lo[1]), L2 = _mm512_set1_pd(lo[2]);
   const __m512d H0 = _mm512_set1_pd(hi[0]), H1 = _mm512_set1_pd(hi[1]), H2 = _mm512_set1_pd(hi[2]);
   const __m512d R = _mm512_set1_pd(R2), S = _mm512_set1_pd(use_a ? A_SLACK : 0.0),
@@ -242,20 +243,21 @@ __attribute__((target("avx512f"))) static int cand_compact_avx512(
                                     _mm512_mul_pd(gz, gz));
     const __mmask8 in = (__mmask8)((_mm512_cmp_pd_mask(q, R, _CMP_LT_OQ) |
                                     _mm512_cmp_pd_mask(q, _mm512_mul_pd(S, av), _CMP_LT_OQ)) & ld);
-    _mm512_mask_compressstoreu_pd(bx + w, in, x);
-    _mm512_mask_compressstoreu_pd(by + w, in, y);
-    _mm512_mask_compressstoreu_pd(bz + w, in, z);
-    _mm512_mask_compressstoreu_pd(a + w, in, av);
-    _mm512_mask_compressstoreu_epi32(j + w, (__mmask16)in, jv);
+    _mm512_mask_compressstoreu_pd(ox + w, in, x);
+    _mm512_mask_compressstoreu_pd(oy + w, in, y);
+    _mm512_mask_compressstoreu_pd(oz + w, in, z);
+    _mm512_mask_compressstoreu_pd(oa + w, in, av);
+    _mm512_mask_compressstoreu_epi32(oj + w, (__mmask16)in, jv);
     w += __builtin_popcount((unsigned)in);
   }
   return w;
 }
 #endif
 
-static int cand_compact_c(double *restrict bx, double *restrict by, double *restrict bz,
-                          double *restrict a, int *restrict j, int n, const double lo[3],
-                          const double hi[3], double R2, int use_a) {
+static int cand_compact_c(const double *bx, const double *by, const double *bz, const double *a,
+                          const int *j, int n, double *ox, double *oy, double *oz, double *oa,
+                          int *oj, const double lo[3], const double hi[3], double R2,
+                          int use_a) {
   int w = 0;
   for (int base = 0; base < n; base += 64) {
     const int cnt = n - base < 64 ? n - base : 64;
@@ -264,7 +266,7 @@ static int cand_compact_c(double *restrict bx, double *restrict by, double *rest
     while (word) {
       const int m = base + DISPH_CTZ64(word);
       word &= word - 1;
-      bx[w] = bx[m], by[w] = by[m], bz[w] = bz[m], a[w] = a[m], j[w] = j[m];
+      ox[w] = bx[m], oy[w] = by[m], oz[w] = bz[m], oa[w] = a[m], oj[w] = j[m];
       w++;
     }
   }

@@ -69,9 +69,13 @@ static uint64_t ref_box(const double *bx, const double *by, const double *bz, co
   return w;
 }
 
-static int keep_all(double *bx, double *by, double *bz, double *a, int *j, int n,
+static int keep_all(const double *bx, const double *by, const double *bz, const double *a,
+                    const int *j, int n, double *ox, double *oy, double *oz, double *oa, int *oj,
                     const double lo[3], const double hi[3], double R2, int use_a) {
-  (void)bx, (void)by, (void)bz, (void)a, (void)j, (void)lo, (void)hi, (void)R2, (void)use_a;
+  (void)lo, (void)hi, (void)R2, (void)use_a;
+  memmove(ox, bx, (size_t)n * sizeof *ox), memmove(oy, by, (size_t)n * sizeof *oy);
+  memmove(oz, bz, (size_t)n * sizeof *oz), memmove(oa, a, (size_t)n * sizeof *oa);
+  memmove(oj, j, (size_t)n * sizeof *oj);
   return n;
 }
 
@@ -112,7 +116,19 @@ static void boxes(int level) {
     for (int n = 0; n <= NC; n += (n < 20 ? 1 : 37)) {
       memcpy(cx, bx, sizeof bx), memcpy(cy, by, sizeof by), memcpy(cz, bz, sizeof bz);
       memcpy(ca, a, sizeof a), memcpy(cj, j, sizeof j);
-      const int w = disph_cand_compact(cx, cy, cz, ca, cj, n, lo, hi, R2, use_a);
+      /* in place, or into other arrays (prefilled with garbage) */
+      const int inplace = (trial + n) % 2;
+      double ox[NC], oy[NC], oz[NC], oa[NC];
+      int oj[NC];
+      for (int m = 0; m < NC; m++) ox[m] = oy[m] = oz[m] = oa[m] = -7.0, oj[m] = -7;
+      int w = inplace ? disph_cand_compact(cx, cy, cz, ca, cj, n, cx, cy, cz, ca, cj, lo, hi, R2,
+                                           use_a)
+                      : disph_cand_compact(cx, cy, cz, ca, cj, n, ox, oy, oz, oa, oj, lo, hi, R2,
+                                           use_a);
+      if (!inplace) {
+        memcpy(cx, ox, sizeof ox), memcpy(cy, oy, sizeof oy), memcpy(cz, oz, sizeof oz);
+        memcpy(ca, oa, sizeof oa), memcpy(cj, oj, sizeof oj);
+      }
       int e = 0, ok = 1;
       for (int m = 0; m < n; m++) {
         const int in = (int)(ref_box(bx + m, by + m, bz + m, a + m, 1, lo, hi, R2, use_a) & 1u);

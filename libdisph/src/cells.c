@@ -551,6 +551,17 @@ static int cand_reserve(disph_cand *b, int need) {
   return 0;
 }
 
+/* n candidates in b (room for DISPH_LANES more): pad to a multiple of
+ * DISPH_LANES with entries at infinity */
+static void cand_pad(disph_cand *b, int n) {
+  for (; n % DISPH_LANES; n++) {
+    b->x[n] = b->y[n] = b->z[n] = INFINITY;
+    b->a[n] = 0.0;
+    b->j[n] = n > 0 ? b->j[n - 1] : 0;
+  }
+  b->n = n;
+}
+
 int disph_cand_fill(const disph_ctx *ctx, disph_cand *b, const disph_range *rng, int nr,
                     const double lo[3], const double hi[3], double R, int use_reach,
                     const double *aux) {
@@ -611,12 +622,7 @@ int disph_cand_fill(const disph_ctx *ctx, disph_cand *b, const disph_range *rng,
   n = disph_cand_compact(b->x, b->y, b->z, b->a, b->j, n, b->x, b->y, b->z, b->a, b->j, lo, hi,
                          R * R, use_reach);
   if (cand_reserve(b, n + DISPH_LANES)) return -1;
-  for (; n % DISPH_LANES; n++) {
-    b->x[n] = b->y[n] = b->z[n] = INFINITY;
-    b->a[n] = 0.0;
-    b->j[n] = n > 0 ? b->j[n - 1] : 0;
-  }
-  b->n = n;
+  cand_pad(b, n);
   return 0;
 }
 
@@ -625,12 +631,7 @@ int disph_cand_select(const disph_cand *src, disph_cand *b, const double lo[3],
   if (cand_reserve(b, src->n + DISPH_LANES)) return -1;
   int n = disph_cand_compact(src->x, src->y, src->z, src->a, src->j, src->n, b->x, b->y, b->z,
                              b->a, b->j, lo, hi, R * R, use_reach);
-  for (; n % DISPH_LANES; n++) {
-    b->x[n] = b->y[n] = b->z[n] = INFINITY;
-    b->a[n] = 0.0;
-    b->j[n] = n > 0 ? b->j[n - 1] : 0;
-  }
-  b->n = n;
+  cand_pad(b, n);
   return 0;
 }
 

@@ -26,7 +26,7 @@
  * and cost the second 15% (longer scans); 16 / 256 is within a few per cent
  * of the best for both (the scans are vectorised, scan.c). */
 #ifndef DISPH_LEAF_SIZE
-#define DISPH_LEAF_SIZE 16
+#define DISPH_LEAF_SIZE 32
 #endif
 #ifndef DISPH_GROUP_SIZE
 #define DISPH_GROUP_SIZE 256

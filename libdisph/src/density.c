@@ -121,7 +121,7 @@ static int build_list(scratch *s, const disph_cand *b, const double *xi, double 
  * bit for bit what sums() gives with w2 as the weights. */
 #ifdef DISPH_SIMD
 #define SUMS_BODY(T, D1, TWO)                                                             \
-  for (int m = 0; m < nlp; m += DISPH_LANES) {                                           \
+  for (int m = m0; m < nlp; m += DISPH_LANES) {                                          \
     disph_v2d q, wv, ws, dws;                                                            \
     DISPH_V2_LOAD(q, r + m);                                                             \
     DISPH_V2_LOAD(wv, w + m);                                                            \
@@ -140,7 +140,7 @@ static int build_list(scratch *s, const disph_cand *b, const double *xi, double 
   }
 #else
 #define SUMS_BODY(T, D1, TWO)                                                             \
-  for (int m = 0; m < nlp; m += DISPH_LANES)                                             \
+  for (int m = m0; m < nlp; m += DISPH_LANES)                                            \
     for (int l = 0; l < DISPH_LANES; l++) {                                              \
       const double q = r[m + l] * i2h;                                                   \
       double ws, dws;                                                                    \
@@ -170,6 +170,7 @@ static inline void sums_impl(scratch *s, int type, int dim, double h, double *X,
   double x[DISPH_LANES] = {0}, y[DISPH_LANES] = {0}, x2[DISPH_LANES] = {0}, y2[DISPH_LANES] = {0};
   long long c[DISPH_LANES] = {0};
 #endif
+  const int m0 = 0; /* the first entry (SUMS_BODY) */
   if (TWO) DISPH_KERNEL_DISPATCH(type, dim, SUMS_LOOP2);
   else DISPH_KERNEL_DISPATCH(type, dim, SUMS_LOOP1);
   *X = x[0] + x[1];
@@ -178,12 +179,94 @@ static inline void sums_impl(scratch *s, int type, int dim, double h, double *X,
   *cnt = (int)(c[0] + c[1]);
 }
 
+#if defined(DISPH_SIMD) && defined(__x86_64__) && defined(__GNUC__) && \
+    !defined(DISPH_NO_SIMD_DISPATCH)
+#define DISPH_WIDE_SUMS 1
+/* sums_impl computed eight entries at a time with AVX-512F and added into
+ * the two lanes in the same order: entry m still goes to lane m mod 2, after
+ * entry m - 2.  Every product is the same IEEE operation on the same
+ * operands, so the sums are bit for bit those of sums_impl; only the kernel
+ * and the products run four times wider. */
+typedef double disph_v8d __attribute__((vector_size(64)));
+typedef long long disph_v8i __attribute__((vector_size(64)));
+#define V8_SEL(c, a, b) ((disph_v8d)(((disph_v8i)(a) & (disph_v8i)(c)) | ((disph_v8i)(b) & ~(disph_v8i)(c))))
+#define V8_POS(t) V8_SEL((t) > 0.0, (t), (disph_v8d){0})
+/* acc += v[0..1], v[2..3], v[4..5], v[6..7] in turn (sub: acc -= ...) */
+#define V8_INTO2(acc, v, OP)                                                            \
+  do {                                                                                  \
+    acc OP(disph_v2d){(v)[0], (v)[1]};                                                  \
+    acc OP(disph_v2d){(v)[2], (v)[3]};                                                  \
+    acc OP(disph_v2d){(v)[4], (v)[5]};                                                  \
+    acc OP(disph_v2d){(v)[6], (v)[7]};                                                  \
+  } while (0)
+#define WIDE_BODY(T, D1, TWO)                                                           \
+  do {                                                                                  \
+  int mw = 0;                                                                           \
+  for (; mw + 8 <= nlp; mw += 8) {                                                      \
+    const int m = mw;                                                                   \
+    disph_v8d q, wv, ws, dws;                                                           \
+    memcpy(&q, r + m, sizeof q);                                                        \
+    memcpy(&wv, w + m, sizeof wv);                                                      \
+    q = q * i2h;                                                                        \
+    DISPH_SHAPE_BODY(disph_v8d, V8_POS, V8_SEL, T, D1, q, &ws, &dws);                   \
+    memcpy(dwl + m, &dws, sizeof dws);                                                  \
+    const disph_v8d px = wv * ws, py = wv * q * dws;                                    \
+    V8_INTO2(x, px, +=);                                                                \
+    V8_INTO2(y, py, -=);                                                                \
+    if (TWO) {                                                                          \
+      disph_v8d wv2;                                                                    \
+      memcpy(&wv2, w2 + m, sizeof wv2);                                                 \
+      const disph_v8d px2 = wv2 * ws, py2 = wv2 * q * dws;                              \
+      V8_INTO2(x2, px2, +=);                                                            \
+      V8_INTO2(y2, py2, -=);                                                            \
+    }                                                                                   \
+    c8 -= (disph_v8i)(q < 1.0);                                                         \
+  }                                                                                     \
+  const int m0 = mw; /* the last 0-6 entries two at a time */                          \
+  SUMS_BODY(T, D1, TWO)                                                                 \
+  } while (0)
+#define WIDE_LOOP1(T, D1) WIDE_BODY(T, D1, 0)
+#define WIDE_LOOP2(T, D1) WIDE_BODY(T, D1, 1)
+__attribute__((target("avx512f"))) static void sums_wide(scratch *s, int type, int dim,
+                                                         double h, double *X, double *Y,
+                                                         int *cnt, double *X2, double *Y2,
+                                                         const int TWO) {
+  const double i2h = 0.5 / h;
+  const double *restrict r = s->r, *restrict w = s->w, *restrict w2 = s->w2;
+  double *restrict dwl = s->dw;
+  const int nlp = s->nlp;
+  disph_v2d x = DISPH_V2_SET1(0.0), y = DISPH_V2_SET1(0.0), x2 = x, y2 = y;
+  disph_v2i c = {0, 0};
+  disph_v8i c8 = {0};
+  if (TWO) DISPH_KERNEL_DISPATCH(type, dim, WIDE_LOOP2);
+  else DISPH_KERNEL_DISPATCH(type, dim, WIDE_LOOP1);
+  *X = x[0] + x[1];
+  *Y = y[0] + y[1];
+  if (TWO) *X2 = x2[0] + x2[1], *Y2 = y2[0] + y2[1];
+  long long ct = c[0] + c[1];
+  for (int l = 0; l < 8; l++) ct += c8[l];
+  *cnt = (int)ct;
+}
+#endif
+
 static void sums(scratch *s, int type, int dim, double h, double *X, double *Y, int *cnt) {
+#ifdef DISPH_WIDE_SUMS
+  if (disph_wide_sums) {
+    sums_wide(s, type, dim, h, X, Y, cnt, NULL, NULL, 0);
+    return;
+  }
+#endif
   sums_impl(s, type, dim, h, X, Y, cnt, NULL, NULL, 0);
 }
 
 static void sums2(scratch *s, int type, int dim, double h, double *X, double *Y, int *cnt,
                   double *X2, double *Y2) {
+#ifdef DISPH_WIDE_SUMS
+  if (disph_wide_sums) {
+    sums_wide(s, type, dim, h, X, Y, cnt, X2, Y2, 1);
+    return;
+  }
+#endif
   sums_impl(s, type, dim, h, X, Y, cnt, X2, Y2, 1);
 }
 

@@ -286,6 +286,9 @@ extern disph_cand_compact_fn disph_cand_compact;
 extern disph_scan_r_fn disph_scan_r;
 extern disph_scan_f_fn disph_scan_f;
 int disph_scan_set_level(int level);
+/* the density sums run eight entries wide (AVX-512F, same bits): set with
+ * the scan level (>= 1 and a CPU with AVX-512F) */
+extern int disph_wide_sums;
 int disph_scan_get_level(void);
 
 /* Squared distance from point x to the (shifted) box of range r; unused

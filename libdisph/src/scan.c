@@ -274,6 +274,7 @@ static int cand_compact_c(const double *bx, const double *by, const double *bz, 
 }
 
 disph_cand_compact_fn disph_cand_compact = cand_compact_c;
+int disph_wide_sums = 0;
 disph_scan_box_fn disph_scan_box = scan_box_c;
 disph_scan_r_fn disph_scan_r = scan_r_c;
 disph_scan_f_fn disph_scan_f = scan_f_c;
@@ -289,6 +290,7 @@ int disph_scan_set_level(int level) {
   disph_scan_r = level == 2 ? scan_r_avx512 : level == 1 ? scan_r_avx2 : scan_r_c;
   disph_scan_f = level == 2 ? scan_f_avx512 : level == 1 ? scan_f_avx2 : scan_f_c;
   disph_scan_box = level >= 1 ? scan_box_avx2 : scan_box_c;
+  disph_wide_sums = level >= 1 && __builtin_cpu_supports("avx512f");
   /* the compaction has no AVX2 form: AVX-512F whenever the CPU has it */
   disph_cand_compact = __builtin_cpu_supports("avx512f") && level >= 1 ? cand_compact_avx512
                                                                          : cand_compact_c;

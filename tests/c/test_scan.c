@@ -6,8 +6,9 @@
  * variant that fused a multiply-add, reordered the sum or lost a tail lane
  * would differ.  The box scan and the compaction of a leaf's candidates
  * likewise, and the compaction keeps every candidate a list could take.  Then
- * a 3D scene run with each variant, and without the compaction, gives the
- * same bits. */
+ * a 3D scene run with each variant (level 0 also runs the density sums two
+ * entries wide instead of eight, disph_wide_sums), and without the
+ * compaction, gives the same bits. */
 #include <math.h>
 #include <stdint.h>
 #include <stdlib.h>

@@ -80,13 +80,7 @@ static int build_list(scratch *s, const disph_cand *b, const double *xi, double 
   const double *restrict bx = b->x, *restrict by = b->y, *restrict bz = b->z;
   double *restrict rl = s->r;
   int *restrict il = s->ix;
-  int nl = 0;
-  for (int base = 0; base < nb; base += 64) {
-    const int cnt = nb - base < 64 ? nb - base : 64;
-    const uint64_t word =
-        disph_scan_r(bx + base, by + base, bz + base, cnt, x0, y0, z0, R2, d2 + base);
-    nl = disph_mask_append(word, base, d2, rl, il, nl);
-  }
+  const int nl = disph_list_r(bx, by, bz, nb, x0, y0, z0, R2, rl, il, d2);
   int nlp = nl;
   for (; nlp % DISPH_LANES; nlp++) rl[nlp] = 4.0 * R2, il[nlp] = 0; /* r = 2R, w = 0 */
   const double *restrict ba = b->a;

@@ -283,6 +283,17 @@ typedef int (*disph_cand_compact_fn)(const double *bx, const double *by, const d
                                      const double lo[3], const double hi[3], double R2,
                                      int use_a);
 extern disph_cand_compact_fn disph_cand_compact;
+/* the lists the scans give for n candidates: squared distances to rl and
+ * indices to il, ascending, for those inside (as disph_scan_r / _f);
+ * scratch holds n distances.  Returns the count. */
+typedef int (*disph_list_r_fn)(const double *bx, const double *by, const double *bz, int n,
+                               double x0, double y0, double z0, double R2, double *rl, int *il,
+                               double *scratch);
+typedef int (*disph_list_f_fn)(const double *bx, const double *by, const double *bz,
+                               const double *H2, int n, double x0, double y0, double z0,
+                               double Hi2, double *rl, int *il, double *scratch);
+extern disph_list_r_fn disph_list_r;
+extern disph_list_f_fn disph_list_f;
 extern disph_scan_r_fn disph_scan_r;
 extern disph_scan_f_fn disph_scan_f;
 int disph_scan_set_level(int level);

@@ -76,13 +76,7 @@ static int force_list(const disph_cand *b, double x0, double y0, double z0, doub
   double *restrict d2 = l->r2 + nb + DISPH_LANES; /* scratch */
   double *restrict rl = l->r2;
   int *restrict il = l->ix;
-  int nl = 0;
-  for (int base = 0; base < nb; base += 64) {
-    const int cnt = nb - base < 64 ? nb - base : 64;
-    const uint64_t word =
-        disph_scan_f(bx + base, by + base, bz + base, H2 + base, cnt, x0, y0, z0, Hi2, d2 + base);
-    nl = disph_mask_append(word, base, d2, rl, il, nl);
-  }
+  int nl = disph_list_f(bx, by, bz, H2, nb, x0, y0, z0, Hi2, rl, il, d2);
   *nlp = nl;
   for (; nl % DISPH_LANES; nl++) rl[nl] = 4.0 * Hi2, il[nl] = self;
   return nl;

@@ -252,7 +252,97 @@ __attribute__((target("avx512f"))) static int cand_compact_avx512(
   }
   return w;
 }
+
+/* disph_list_r / disph_list_f with AVX-512F: the distances and the mask of
+ * the scans above, and the set entries stored with vcompress (the same
+ * values in the same order as the portable lists) */
+__attribute__((target("avx512f"))) static int list_r_avx512(
+    const double *restrict bx, const double *restrict by, const double *restrict bz, int n,
+    double x0, double y0, double z0, double R2, double *restrict rl, int *restrict il,
+    double *restrict scratch) {
+  (void)scratch;
+  const __m512d X = _mm512_set1_pd(x0), Y = _mm512_set1_pd(y0), Z = _mm512_set1_pd(z0),
+                R = _mm512_set1_pd(R2);
+  const __m512i step = _mm512_set1_epi32(8);
+  __m512i idx = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 0, 0, 0, 0, 0, 0, 0, 0);
+  int nl = 0;
+  for (int m = 0; m < n; m += 8) {
+    const __mmask8 ld = n - m >= 8 ? (__mmask8)0xff : (__mmask8)((1u << (n - m)) - 1u);
+    const __m512d dx = _mm512_sub_pd(_mm512_maskz_loadu_pd(ld, bx + m), X);
+    const __m512d dy = _mm512_sub_pd(_mm512_maskz_loadu_pd(ld, by + m), Y);
+    const __m512d dz = _mm512_sub_pd(_mm512_maskz_loadu_pd(ld, bz + m), Z);
+    const __m512d q = _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy)),
+                                    _mm512_mul_pd(dz, dz));
+    const __mmask8 in = (__mmask8)(_mm512_cmp_pd_mask(q, R, _CMP_LT_OQ) & ld);
+    _mm512_mask_compressstoreu_pd(rl + nl, in, q);
+    _mm512_mask_compressstoreu_epi32(il + nl, (__mmask16)in, idx);
+    nl += __builtin_popcount((unsigned)in);
+    idx = _mm512_add_epi32(idx, step);
+  }
+  return nl;
+}
+
+__attribute__((target("avx512f"))) static int list_f_avx512(
+    const double *restrict bx, const double *restrict by, const double *restrict bz,
+    const double *restrict H2, int n, double x0, double y0, double z0, double Hi2,
+    double *restrict rl, int *restrict il, double *restrict scratch) {
+  (void)scratch;
+  const __m512d X = _mm512_set1_pd(x0), Y = _mm512_set1_pd(y0), Z = _mm512_set1_pd(z0),
+                Hi = _mm512_set1_pd(Hi2), zero = _mm512_setzero_pd();
+  const __m512i step = _mm512_set1_epi32(8);
+  __m512i idx = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 0, 0, 0, 0, 0, 0, 0, 0);
+  int nl = 0;
+  for (int m = 0; m < n; m += 8) {
+    const __mmask8 ld = n - m >= 8 ? (__mmask8)0xff : (__mmask8)((1u << (n - m)) - 1u);
+    const __m512d dx = _mm512_sub_pd(_mm512_maskz_loadu_pd(ld, bx + m), X);
+    const __m512d dy = _mm512_sub_pd(_mm512_maskz_loadu_pd(ld, by + m), Y);
+    const __m512d dz = _mm512_sub_pd(_mm512_maskz_loadu_pd(ld, bz + m), Z);
+    const __m512d q = _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy)),
+                                    _mm512_mul_pd(dz, dz));
+    const __mmask8 in = (__mmask8)((_mm512_cmp_pd_mask(q, Hi, _CMP_LT_OQ) |
+                                    _mm512_mask_cmp_pd_mask(ld, q, _mm512_maskz_loadu_pd(ld, H2 + m),
+                                                            _CMP_LT_OQ)) &
+                                   _mm512_cmp_pd_mask(q, zero, _CMP_GT_OQ) & ld);
+    _mm512_mask_compressstoreu_pd(rl + nl, in, q);
+    _mm512_mask_compressstoreu_epi32(il + nl, (__mmask16)in, idx);
+    nl += __builtin_popcount((unsigned)in);
+    idx = _mm512_add_epi32(idx, step);
+  }
+  return nl;
+}
 #endif
+
+/* the portable lists: the scans 64 candidates at a time (distances into
+ * scratch), then the set bits in order */
+static int list_r_c(const double *restrict bx, const double *restrict by,
+                    const double *restrict bz, int n, double x0, double y0, double z0, double R2,
+                    double *restrict rl, int *restrict il, double *restrict scratch) {
+  int nl = 0;
+  for (int base = 0; base < n; base += 64) {
+    const int cnt = n - base < 64 ? n - base : 64;
+    const uint64_t word =
+        disph_scan_r(bx + base, by + base, bz + base, cnt, x0, y0, z0, R2, scratch + base);
+    nl = disph_mask_append(word, base, scratch, rl, il, nl);
+  }
+  return nl;
+}
+
+static int list_f_c(const double *restrict bx, const double *restrict by,
+                    const double *restrict bz, const double *restrict H2, int n, double x0,
+                    double y0, double z0, double Hi2, double *restrict rl, int *restrict il,
+                    double *restrict scratch) {
+  int nl = 0;
+  for (int base = 0; base < n; base += 64) {
+    const int cnt = n - base < 64 ? n - base : 64;
+    const uint64_t word = disph_scan_f(bx + base, by + base, bz + base, H2 + base, cnt, x0, y0,
+                                       z0, Hi2, scratch + base);
+    nl = disph_mask_append(word, base, scratch, rl, il, nl);
+  }
+  return nl;
+}
+
+disph_list_r_fn disph_list_r = list_r_c;
+disph_list_f_fn disph_list_f = list_f_c;
 
 static int cand_compact_c(const double *bx, const double *by, const double *bz, const double *a,
                           const int *j, int n, double *ox, double *oy, double *oz, double *oa,
@@ -291,6 +381,9 @@ int disph_scan_set_level(int level) {
   disph_scan_f = level == 2 ? scan_f_avx512 : level == 1 ? scan_f_avx2 : scan_f_c;
   disph_scan_box = level >= 1 ? scan_box_avx2 : scan_box_c;
   disph_wide_sums = level >= 1 && __builtin_cpu_supports("avx512f");
+  /* the lists with vcompress whenever the CPU has AVX-512F (level >= 1) */
+  disph_list_r = disph_wide_sums ? list_r_avx512 : list_r_c;
+  disph_list_f = disph_wide_sums ? list_f_avx512 : list_f_c;
   /* the compaction has no AVX2 form: AVX-512F whenever the CPU has it */
   disph_cand_compact = __builtin_cpu_supports("avx512f") && level >= 1 ? cand_compact_avx512
                                                                          : cand_compact_c;

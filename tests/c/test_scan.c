@@ -5,8 +5,9 @@
  * the radius, at zero distance, at infinity (the padding) and NaN.  A
  * variant that fused a multiply-add, reordered the sum or lost a tail lane
  * would differ.  The box scan and the compaction of a leaf's candidates
- * likewise, and the compaction keeps every candidate a list could take.  Then
- * a 3D scene run with each variant (level 0 also runs the density sums two
+ * likewise, and the compaction keeps every candidate a list could take;
+ * the lists built from the scans (vcompress with AVX-512F) likewise; a
+ * 3D scene run with each variant (level 0 also runs the density sums two
  * entries wide instead of eight, disph_wide_sums), and without the
  * compaction, gives the same bits. */
 #include <math.h>
@@ -194,6 +195,25 @@ static void scans(int level) {
             cnt, (unsigned long long)d, (unsigned long long)c);
       CHECK(!memcmp(d2, e2, sizeof d2), "level %d scan_f trial %d cnt %d: distances differ",
             level, trial, cnt);
+      /* the lists: the set entries of the reference masks, in order, with
+       * their distances */
+      double rl[NB], scr[NB];
+      int il[NB];
+      for (int pass = 0; pass < 2; pass++) {
+        const uint64_t mask = pass ? c : a;
+        const int nl = pass ? disph_list_f(bx, by, bz, H2, cnt, x0, y0, z0, Hi2, rl, il, scr)
+                            : disph_list_r(bx, by, bz, cnt, x0, y0, z0, R2, rl, il, scr);
+        if (pass) ref_f(bx, by, bz, H2, cnt, x0, y0, z0, Hi2, e2);
+        else ref_r(bx, by, bz, cnt, x0, y0, z0, R2, e2);
+        int e = 0, ok = 1;
+        for (int m = 0; m < cnt; m++)
+          if (mask >> m & 1) {
+            if (e >= nl || il[e] != m || memcmp(&rl[e], &e2[m], sizeof rl[e])) ok = 0;
+            e++;
+          }
+        CHECK(ok && e == nl, "level %d list_%c trial %d cnt %d: %d entries, reference %d", level,
+              pass ? 'f' : 'r', trial, cnt, nl, e);
+      }
     }
   }
 }

@@ -253,6 +253,17 @@ __attribute__((target("avx512f"))) static int cand_compact_avx512(
   return w;
 }
 
+/* the squared distances of the (up to) eight candidates ld selects */
+__attribute__((target("avx512f"))) static inline __m512d dist2_avx512(
+    const double *bx, const double *by, const double *bz, __mmask8 ld, __m512d X, __m512d Y,
+    __m512d Z) {
+  const __m512d dx = _mm512_sub_pd(_mm512_maskz_loadu_pd(ld, bx), X);
+  const __m512d dy = _mm512_sub_pd(_mm512_maskz_loadu_pd(ld, by), Y);
+  const __m512d dz = _mm512_sub_pd(_mm512_maskz_loadu_pd(ld, bz), Z);
+  return _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy)),
+                       _mm512_mul_pd(dz, dz));
+}
+
 /* disph_list_r / disph_list_f with AVX-512F: the distances and the mask of
  * the scans above, and the set entries stored with vcompress (the same
  * values in the same order as the portable lists) */
@@ -268,11 +279,7 @@ __attribute__((target("avx512f"))) static int list_r_avx512(
   int nl = 0;
   for (int m = 0; m < n; m += 8) {
     const __mmask8 ld = n - m >= 8 ? (__mmask8)0xff : (__mmask8)((1u << (n - m)) - 1u);
-    const __m512d dx = _mm512_sub_pd(_mm512_maskz_loadu_pd(ld, bx + m), X);
-    const __m512d dy = _mm512_sub_pd(_mm512_maskz_loadu_pd(ld, by + m), Y);
-    const __m512d dz = _mm512_sub_pd(_mm512_maskz_loadu_pd(ld, bz + m), Z);
-    const __m512d q = _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy)),
-                                    _mm512_mul_pd(dz, dz));
+    const __m512d q = dist2_avx512(bx + m, by + m, bz + m, ld, X, Y, Z);
     const __mmask8 in = (__mmask8)(_mm512_cmp_pd_mask(q, R, _CMP_LT_OQ) & ld);
     _mm512_mask_compressstoreu_pd(rl + nl, in, q);
     _mm512_mask_compressstoreu_epi32(il + nl, (__mmask16)in, idx);
@@ -294,11 +301,7 @@ __attribute__((target("avx512f"))) static int list_f_avx512(
   int nl = 0;
   for (int m = 0; m < n; m += 8) {
     const __mmask8 ld = n - m >= 8 ? (__mmask8)0xff : (__mmask8)((1u << (n - m)) - 1u);
-    const __m512d dx = _mm512_sub_pd(_mm512_maskz_loadu_pd(ld, bx + m), X);
-    const __m512d dy = _mm512_sub_pd(_mm512_maskz_loadu_pd(ld, by + m), Y);
-    const __m512d dz = _mm512_sub_pd(_mm512_maskz_loadu_pd(ld, bz + m), Z);
-    const __m512d q = _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy)),
-                                    _mm512_mul_pd(dz, dz));
+    const __m512d q = dist2_avx512(bx + m, by + m, bz + m, ld, X, Y, Z);
     const __mmask8 in = (__mmask8)((_mm512_cmp_pd_mask(q, Hi, _CMP_LT_OQ) |
                                     _mm512_mask_cmp_pd_mask(ld, q, _mm512_maskz_loadu_pd(ld, H2 + m),
                                                             _CMP_LT_OQ)) &

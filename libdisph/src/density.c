@@ -66,6 +66,36 @@ static int grow_list(scratch *s, int need) {
   return 0;
 }
 
+#if defined(DISPH_SIMD) && defined(__x86_64__) && defined(__GNUC__) && \
+    !defined(DISPH_NO_SIMD_DISPATCH)
+#define DISPH_WIDE_LISTS 1
+#include <immintrin.h>
+/* The end of build_list eight entries at a time with AVX-512F: the weights
+ * gathered (0 for the padding), the distances' square roots (correctly
+ * rounded: the same bits as two at a time). */
+__attribute__((target("avx512f"))) static void list_tail_wide(scratch *s, const disph_cand *b,
+                                                              const double *sw) {
+  const int nl = s->nl, nlp = s->nlp;
+  const __m512d zero = _mm512_setzero_pd();
+  for (int m = 0; m < nlp; m += 8) {
+    const __mmask8 ld = nlp - m >= 8 ? (__mmask8)0xff : (__mmask8)((1u << (nlp - m)) - 1u);
+    const __mmask8 re = nl - m >= 8 ? (__mmask8)0xff
+                        : nl > m    ? (__mmask8)((1u << (nl - m)) - 1u)
+                                    : (__mmask8)0;
+    const __m512i ix = _mm512_maskz_loadu_epi32((__mmask16)re, s->ix + m);
+    const __m512d w = _mm512_mask_i32gather_pd(zero, re, _mm512_castsi512_si256(ix), b->a, 8);
+    _mm512_mask_storeu_pd(s->w + m, ld, w);
+    if (sw) {
+      const __m512i j = _mm512_mask_i32gather_epi32(_mm512_setzero_si512(), (__mmask16)re, ix,
+                                                    b->j, 4);
+      const __m512d w2 = _mm512_mask_i32gather_pd(zero, re, _mm512_castsi512_si256(j), sw, 8);
+      _mm512_mask_storeu_pd(s->w2 + m, ld, w2);
+    }
+    _mm512_mask_storeu_pd(s->r + m, ld, _mm512_sqrt_pd(_mm512_maskz_loadu_pd(ld, s->r + m)));
+  }
+}
+#endif
+
 /* Neighbour list of the particle at xi within radius R from the candidates
  * b: distances of 64 candidates at a time with a bit mask of those inside,
  * whose set bits are then stored in ascending order; padded with
@@ -83,6 +113,14 @@ static int build_list(scratch *s, const disph_cand *b, const double *xi, double 
   const int nl = disph_list_r(bx, by, bz, nb, x0, y0, z0, R2, rl, il, d2);
   int nlp = nl;
   for (; nlp % DISPH_LANES; nlp++) rl[nlp] = 4.0 * R2, il[nlp] = 0; /* r = 2R, w = 0 */
+  s->nl = nl;
+  s->nlp = nlp;
+#ifdef DISPH_WIDE_LISTS
+  if (disph_wide_sums) {
+    list_tail_wide(s, b, sw);
+    return 0;
+  }
+#endif
   const double *restrict ba = b->a;
   double *restrict wl = s->w;
   for (int m = 0; m < nlp; m++) wl[m] = m < nl ? ba[il[m]] : 0.0;
@@ -102,8 +140,6 @@ static int build_list(scratch *s, const disph_cand *b, const double *xi, double 
 #else
   for (int m = 0; m < nlp; m++) rl[m] = sqrt(rl[m]);
 #endif
-  s->nl = nl;
-  s->nlp = nlp;
   return 0;
 }
 

@@ -217,18 +217,6 @@ static inline void sums_impl(scratch *s, int type, int dim, double h, double *X,
  * entry m - 2.  Every product is the same IEEE operation on the same
  * operands, so the sums are bit for bit those of sums_impl; only the kernel
  * and the products run four times wider. */
-typedef double disph_v8d __attribute__((vector_size(64)));
-typedef long long disph_v8i __attribute__((vector_size(64)));
-#define V8_SEL(c, a, b) ((disph_v8d)(((disph_v8i)(a) & (disph_v8i)(c)) | ((disph_v8i)(b) & ~(disph_v8i)(c))))
-#define V8_POS(t) V8_SEL((t) > 0.0, (t), (disph_v8d){0})
-/* acc += v[0..1], v[2..3], v[4..5], v[6..7] in turn (sub: acc -= ...) */
-#define V8_INTO2(acc, v, OP)                                                            \
-  do {                                                                                  \
-    acc OP(disph_v2d){(v)[0], (v)[1]};                                                  \
-    acc OP(disph_v2d){(v)[2], (v)[3]};                                                  \
-    acc OP(disph_v2d){(v)[4], (v)[5]};                                                  \
-    acc OP(disph_v2d){(v)[6], (v)[7]};                                                  \
-  } while (0)
 #define WIDE_BODY(T, D1, TWO)                                                           \
   do {                                                                                  \
   int mw = 0;                                                                           \

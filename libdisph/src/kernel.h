@@ -137,6 +137,23 @@ static inline void disph_kernel_shape2(int type, int dim, disph_v2d s, disph_v2d
                                        disph_v2d *dw) {
   DISPH_SHAPE_BODY(disph_v2d, DISPH_POS2, DISPH_SEL2, type, dim, s, w, dw);
 }
+
+/* Eight entries at once (the AVX-512F paths, in functions compiled for it):
+ * the values are computed eight wide and added into the two lanes in the
+ * same order, entry m into lane m mod 2 after entry m - 2, so that the sums
+ * are bit for bit those of the two-lane loops. */
+typedef double disph_v8d __attribute__((vector_size(64)));
+typedef long long disph_v8i __attribute__((vector_size(64)));
+#define V8_SEL(c, a, b) ((disph_v8d)(((disph_v8i)(a) & (disph_v8i)(c)) | ((disph_v8i)(b) & ~(disph_v8i)(c))))
+#define V8_POS(t) V8_SEL((t) > 0.0, (t), (disph_v8d){0})
+/* acc OP= v[0..1], v[2..3], v[4..5], v[6..7] in turn (OP: += or -=) */
+#define V8_INTO2(acc, v, OP)                                                            \
+  do {                                                                                  \
+    acc OP(disph_v2d){(v)[0], (v)[1]};                                                  \
+    acc OP(disph_v2d){(v)[2], (v)[3]};                                                  \
+    acc OP(disph_v2d){(v)[4], (v)[5]};                                                  \
+    acc OP(disph_v2d){(v)[6], (v)[7]};                                                  \
+  } while (0)
 #endif
 
 /* Instantiate STMT(TYPE, DIM1) with compile-time kernel type and a flag for

@@ -1049,10 +1049,10 @@ def impact_2d(n=64, v_imp=3000.0, radius=0.1, projectile="iron", target="granite
     changes (pass it through Context.set_material_callback / the C
     disph_eos_fn: the callback takes whole batches), far larger N (1e6-1e8
     particles in 3D; this 2D demo has ~3000), individual (block) time steps
-    for the large range of sound speeds and densities (the library's
-    disph_step uses one global step; disph_set_active supports subsets),
-    and in 3D a domain decomposition (ghosts via the active list), plus
-    material strength for small bodies."""
+    for the large range of sound speeds and densities together with a
+    domain decomposition (each exists: DISPH_PARAM_TIMESTEPS and disph.mpi,
+    but not yet both in one run), plus material strength for small
+    bodies."""
     n = max(8, int(n))
     mp, mt = _tillotson_eos(projectile), _tillotson_eos(target)
     if p_ref is None:

@@ -154,10 +154,8 @@ DISPH_API int disph_step(disph_ctx *ctx, double dt_max, double *dt_taken) {
   const int nt = DISPH_PAR_THREADS(ctx, n);
   (void)nt; /* unused without OpenMP */
   disph_chunk_res *cr = disph_malloc((nch ? nch : 1) * sizeof *cr);
-  if (!cr) {
-    rc = disph_ctx_seterr(ctx, DISPH_ERR_NOMEM, "out of memory in disph_step");
-    goto out;
-  }
+  /* a failure here still meets the other processes at DT (no goto) */
+  if (!cr && !rc) rc = disph_ctx_seterr(ctx, DISPH_ERR_NOMEM, "out of memory in disph_step");
   if (!rc) {
 #pragma omp parallel for num_threads(nt) schedule(static)
     for (size_t c = 0; c < nch; c++) {

@@ -328,9 +328,12 @@ static int cells_build(disph_ctx *ctx) {
   /* Apply the permutation (perm maps new -> old internal index) to the
    * particle state.  Results follow the particles only if some of them will
    * survive the next pass (an active subset or caller-set ghost values);
-   * otherwise every result is recomputed and is not worth moving.  Every new
-   * array is allocated first, so that running out of memory leaves the state
-   * as it was; then one parallel loop gathers them all. */
+   * otherwise every result is recomputed and is not worth moving.  Each array
+   * is gathered into one scratch buffer (room for the widest, 3 doubles a
+   * particle) and copied back, one array at a time: the re-sort holds one
+   * array's worth of extra memory, not a second copy of the state.  The
+   * scratch (and the per-axis copies) are allocated before anything moves,
+   * so that running out of memory leaves the state as it was. */
   const int keep = ctx->nactive > 0;
   /* every double array of the field table (fields.h): state always,
    * results only when kept */
@@ -348,63 +351,73 @@ static int cells_build(disph_ctx *ctx) {
 #undef LIST_I
   };
   enum { NI = sizeof iarr / sizeof iarr[0] };
-  double *src[NA], *dst[NA], *pa[3] = {ctx->px, ctx->py, ctx->pz};
-  int32_t *isrc[NI], *idst[NI];
+  double *pa[3] = {ctx->px, ctx->py, ctx->pz};
   int fail = 0, newpa[3] = {0, 0, 0};
-  for (int i = 0; i < NA; i++) {
-    src[i] = *arr[i].a;
-    dst[i] = src[i] && (keep || arr[i].state) ? disph_malloc((size_t)arr[i].nc * n * sizeof(double))
-                                              : NULL;
-    fail |= src[i] && (keep || arr[i].state) && !dst[i];
-  }
-  for (int i = 0; i < NI; i++) {
-    isrc[i] = *iarr[i];
-    idst[i] = disph_malloc(n * sizeof(int32_t));
-    fail |= !idst[i];
-  }
   for (int d = 0; d < 3; d++)
     if (!pa[d]) {
       pa[d] = disph_malloc(n * sizeof(double));
       newpa[d] = 1;
       fail |= !pa[d];
     }
-  int *order = disph_malloc(n * sizeof *order);
-  unsigned char *ac = disph_malloc(n);
-  fail |= !order || !ac;
+  double *scr = disph_malloc(3 * n * sizeof *scr);
+  fail |= !scr;
   if (fail) {
-    for (int i = 0; i < NA; i++) free(dst[i]);
-    for (int i = 0; i < NI; i++) free(idst[i]);
     for (int d = 0; d < 3; d++)
       if (newpa[d]) free(pa[d]);
-    free(order), free(ac), free(key), free(perm);
+    free(scr), free(key), free(perm);
     return disph_ctx_seterr(ctx, DISPH_ERR_NOMEM, "out of memory sorting particles (n = %zu)", n);
   }
   {
-    const int *o0 = ctx->order;
-    const unsigned char *a0 = ctx->active;
-    const double *p0 = ctx->pos;
-    int *rank = ctx->rank;
+    const int *restrict pm = perm;
+    /* order (and rank from it), the active marks, the per-axis positions */
+    {
+      int *restrict io = (int *)scr;
+      const int *restrict o0 = ctx->order;
+      int *restrict rank = ctx->rank;
+#pragma omp parallel for num_threads(nt) schedule(static)
+      for (size_t k = 0; k < n; k++) {
+        const int ci = o0[pm[k]];
+        io[k] = ci;
+        rank[ci] = (int)k;
+      }
+      memcpy(ctx->order, io, n * sizeof *io);
+    }
+    {
+      unsigned char *restrict ac = (unsigned char *)scr;
+      const unsigned char *restrict a0 = ctx->active;
+#pragma omp parallel for num_threads(nt) schedule(static)
+      for (size_t k = 0; k < n; k++) ac[k] = a0[pm[k]];
+      memcpy(ctx->active, ac, n);
+    }
+    const double *restrict p0 = ctx->pos;
     double *restrict x = pa[0], *restrict y = pa[1], *restrict z = pa[2];
 #pragma omp parallel for num_threads(nt) schedule(static)
     for (size_t k = 0; k < n; k++) {
-      const size_t q = (size_t)perm[k];
-      order[k] = o0[q];
-      rank[o0[q]] = (int)k;
-      ac[k] = a0[q];
+      const size_t q = (size_t)pm[k];
       x[k] = p0[3 * q], y[k] = p0[3 * q + 1], z[k] = p0[3 * q + 2];
-      for (int i = 0; i < NI; i++) idst[i][k] = isrc[i][q];
-      for (int i = 0; i < NA; i++) {
-        if (!dst[i]) continue;
-        const int nc = arr[i].nc;
-        for (int c = 0; c < nc; c++) dst[i][nc * k + c] = src[i][nc * q + c];
+    }
+    for (int i = 0; i < NI; i++) {
+      int32_t *restrict di = (int32_t *)scr;
+      const int32_t *restrict si = *iarr[i];
+#pragma omp parallel for num_threads(nt) schedule(static)
+      for (size_t k = 0; k < n; k++) di[k] = si[pm[k]];
+      memcpy(*iarr[i], di, n * sizeof *di);
+    }
+    for (int i = 0; i < NA; i++) {
+      double *a = *arr[i].a;
+      if (!a || !(keep || arr[i].state)) continue;
+      const size_t nc = (size_t)arr[i].nc;
+      double *restrict dd = scr;
+      const double *restrict sd = a;
+#pragma omp parallel for num_threads(nt) schedule(static)
+      for (size_t k = 0; k < n; k++) {
+        const size_t q = (size_t)pm[k];
+        for (size_t c = 0; c < nc; c++) dd[nc * k + c] = sd[nc * q + c];
       }
+      memcpy(a, dd, nc * n * sizeof *dd);
     }
   }
-  for (int i = 0; i < NA; i++)
-    if (dst[i]) free(src[i]), *arr[i].a = dst[i];
-  for (int i = 0; i < NI; i++) free(isrc[i]), *iarr[i] = idst[i];
-  free(ctx->order), free(ctx->active);
-  ctx->order = order, ctx->active = ac;
+  free(scr);
   ctx->px = pa[0], ctx->py = pa[1], ctx->pz = pa[2];
   if (!keep) ctx->have_density = ctx->have_forces = 0;
   int rc;

@@ -584,7 +584,9 @@ DISPH_API int disph_set_active(disph_ctx *ctx, size_t nactive, const size_t *idx
 DISPH_API int disph_compute_density(disph_ctx *ctx);
 /** disph_compute_forces() : acceleration, du/dt, signal velocity and Courant
  *  step of every active particle, from the last density pass (DISPH_ERR_STATE
- *  if there is none for the current particles and parameters).  Since 0.1 */
+ *  if there is none for the current particles and parameters).  The pass
+ *  writes its fields in place: if it fails once running, ACC, DUDT, VSIG and
+ *  DT are not valid (DISPH_ERR_STATE) until a pass succeeds.  Since 0.1 */
 DISPH_API int disph_compute_forces(disph_ctx *ctx);
 /** disph_get_field() : copy a field into out (n values, or (n,3)), in the
  *  caller's order.  Output fields not yet computed give DISPH_ERR_STATE.  With

@@ -232,15 +232,6 @@ typedef struct fpass {
   int (*fn)(const fdata *, const disph_cand *, size_t, int, fout *, flist *);
 } fpass;
 
-static void force_visit(void *user, int k) {
-  fpass *p = user;
-  const disph_ctx *ctx = p->ctx;
-  if (!ctx->active[k]) { /* keeps its value (written here, in parallel) */
-    for (int d = 0; d < 3; d++) p->o.acc[3 * (size_t)k + d] = ctx->acc[3 * (size_t)k + d];
-    p->o.dudt[k] = ctx->dudt[k], p->o.vsig[k] = ctx->vsig[k], p->dt[k] = ctx->dt[k];
-  }
-}
-
 static void force_fini(void *user, void *tls) {
   (void)user;
   flist *fl = tls;
@@ -292,24 +283,32 @@ int disph_forces_run(disph_ctx *ctx) {
   if (avsw) fd.alpha = 1.0; /* alpha_i enters through F' = alpha_i F_i */
   const int av = fd.alpha > 0;
   const int gradhn = gradh && disph_ctx_ipar(ctx, DISPH_PARAM_H_WEIGHT) == DISPH_H_WEIGHT_NUMBER;
-  double *buf = disph_malloc((avsw ? 9 : 8) * n * sizeof(double));
-  fout o;
-  o.acc = disph_malloc(3 * n * sizeof(double));
-  o.dudt = disph_malloc(n * sizeof(double));
-  o.vsig = disph_malloc(n * sizeof(double));
-  double *dt = disph_malloc(n * sizeof(double));
+  /* the coefficient buffer: H2, A, B, C, D, 1/(2h), the gradient norm, and
+   * E (a number-density h with grad-h) and alpha F (a viscosity switch) only
+   * when used */
+  const size_t nbuf = 7 + (gradhn ? 1 : 0) + (avsw ? 1 : 0);
+  double *buf = disph_malloc(nbuf * n * sizeof(double));
   const int ew = sch->end_forces != NULL; /* the scheme reads the hydrodynamic du/dt */
-  o.duh = ew ? disph_malloc(n * sizeof(double)) : NULL;
-  if (!buf || !o.acc || !o.dudt || !o.vsig || !dt || (ew && !o.duh)) {
-    free(buf), free(o.acc), free(o.dudt), free(o.vsig), free(dt), free(o.duh);
+  double *duh = ew ? disph_malloc(n * sizeof(double)) : NULL;
+  if (!buf || (ew && !duh)) {
+    free(buf), free(duh);
     return disph_ctx_seterr(ctx, DISPH_ERR_NOMEM, "out of memory in the force pass");
   }
+  /* The outputs are written in place (an active particle's by the thread of
+   * its leaf; the pair loop reads none of them): from here until the pass
+   * succeeds they are not valid, and a failed pass leaves them invalid
+   * (disph_compute_forces then reports DISPH_ERR_STATE for them).  Inactive
+   * particles keep their values. */
+  ctx->have_forces = 0;
+  fout o;
+  o.acc = ctx->acc, o.dudt = ctx->dudt, o.vsig = ctx->vsig, o.duh = duh;
+  double *dt = ctx->dt;
   double *H2 = buf, *i2h = buf + 5 * n, *nrm = buf + 6 * n;
-  disph_coeffs cf = {buf + n, buf + 2 * n, buf + 3 * n, buf + 4 * n, buf + 7 * n};
+  disph_coeffs cf = {buf + n, buf + 2 * n, buf + 3 * n, buf + 4 * n, gradhn ? buf + 7 * n : NULL};
   fd.pos = ctx->pos, fd.vel = ctx->vel, fd.H2 = H2, fd.i2h = i2h, fd.nrm = nrm;
   fd.A = cf.A, fd.B = cf.B, fd.C = cf.C, fd.D = cf.D, fd.E = cf.E, fd.G = ctx->G;
   fd.cs = ctx->cs, fd.rho = ctx->rho, fd.F = ctx->balsara, fd.mass = ctx->mass;
-  double *Fa = avsw ? buf + 8 * n : NULL; /* alpha_i F_i with a switch */
+  double *Fa = avsw ? buf + (nbuf - 1) * n : NULL; /* alpha_i F_i with a switch */
   if (Fa) fd.F = Fa;
   const int nt = DISPH_PAR_THREADS(ctx, n);
   (void)nt; /* unused without OpenMP */
@@ -344,19 +343,19 @@ int disph_forces_run(disph_ctx *ctx) {
   lp.aux = H2;
   lp.tls_size = sizeof(flist);
   lp.user = &P;
-  lp.visit = force_visit;
+  lp.visit = NULL; /* inactive particles keep their outputs in place */
   lp.leaf = force_leaf;
   lp.fini = force_fini;
   const int nomem = disph_ngb_run(ctx, &lp);
   free(buf);
   if (nomem) {
-    free(o.acc), free(o.dudt), free(o.vsig), free(dt), free(o.duh);
+    free(duh);
     return disph_ctx_seterr(ctx, DISPH_ERR_NOMEM, "out of memory in the force pass");
   }
   if (ew) {
     for (size_t k = 0; k < n; k++)
-      if (ctx->active[k]) sch->end_forces(ctx, k, o.duh[k]);
-    free(o.duh);
+      if (ctx->active[k]) sch->end_forces(ctx, k, duh[k]);
+    free(duh);
   }
   /* never OK with a non-finite output */
   for (size_t k = 0; k < n; k++) {
@@ -367,19 +366,13 @@ int disph_forces_run(disph_ctx *ctx) {
                       : !(o.vsig[k] >= 0 && isfinite(o.vsig[k]))           ? "signal velocity"
                       : !isfinite(dt[k])                                   ? "Courant time step"
                                                                            : NULL;
-    if (bad) { /* the message reads a and o.dudt: free them after it (the
-                  reverse order was a heap-use-after-free; found by tests/fuzz) */
-      const int rc = disph_ctx_seterr(ctx, DISPH_ERR_NONPHYSICAL,
-                                      "particle %d has a non-finite %s after the force pass (a = "
-                                      "(%g, %g, %g), du/dt = %g; rho = %g, P = %g, h = %g, |v| "
-                                      "large or values beyond the double range?)",
-                                      ctx->order[k], bad, a[0], a[1], a[2], o.dudt[k], ctx->rho[k],
-                                      ctx->P[k], ctx->h[k]);
-      free(o.acc), free(o.dudt), free(o.vsig), free(dt);
-      return rc;
-    }
+    if (bad)
+      return disph_ctx_seterr(ctx, DISPH_ERR_NONPHYSICAL,
+                              "particle %d has a non-finite %s after the force pass (a = "
+                              "(%g, %g, %g), du/dt = %g; rho = %g, P = %g, h = %g, |v| "
+                              "large or values beyond the double range?)",
+                              ctx->order[k], bad, a[0], a[1], a[2], o.dudt[k], ctx->rho[k],
+                              ctx->P[k], ctx->h[k]);
   }
-  free(ctx->acc), free(ctx->dudt), free(ctx->vsig), free(ctx->dt);
-  ctx->acc = o.acc, ctx->dudt = o.dudt, ctx->vsig = o.vsig, ctx->dt = dt;
   return DISPH_OK;
 }

@@ -580,7 +580,8 @@ DISPH_API int disph_set_active(disph_ctx *ctx, size_t nactive, const size_t *idx
  *  length (Newton-Raphson with a bisection fallback to DISPH_PARAM_H_TOL) and
  *  compute rho, q, P, c_s, the grad-h factor, neighbour count and (with the
  *  Balsara switch or a viscosity switch) div v, curl v.  DISPH_ERR_NOT_CONVERGED names the particle;
- *  fields are then left as they were.  Since 0.1 */
+ *  h is then left as it was, and the density and force fields are not valid
+ *  (DISPH_ERR_STATE) until a pass succeeds.  Since 0.1 */
 DISPH_API int disph_compute_density(disph_ctx *ctx);
 /** disph_compute_forces() : acceleration, du/dt, signal velocity and Courant
  *  step of every active particle, from the last density pass (DISPH_ERR_STATE

@@ -37,7 +37,7 @@ DISPH_API int disph_compute_density(disph_ctx *ctx) {
   int rc = check_ready(ctx);
   if (rc) return rc;
   const double t0 = disph_wall_seconds();
-  rc = disph_density_run(ctx);
+  rc = disph_density_run(ctx, 1);
   ctx->lib_seconds += disph_wall_seconds() - t0;
   if (rc) return rc;
   ctx->have_density = 1;
@@ -115,7 +115,7 @@ DISPH_API int disph_step(disph_ctx *ctx, double dt_max, double *dt_taken) {
                             "DISPH_TIMESTEPS_GLOBAL");
   const double t0 = disph_wall_seconds();
   if (!ctx->have_forces && !ctx->xfn) {
-    if (!ctx->have_density && (rc = disph_density_run(ctx))) goto out;
+    if (!ctx->have_density && (rc = disph_density_run(ctx, 1))) goto out;
     ctx->have_density = 1;
     if ((rc = disph_forces_run(ctx))) goto out;
     ctx->have_forces = 1;
@@ -123,7 +123,7 @@ DISPH_API int disph_step(disph_ctx *ctx, double dt_max, double *dt_taken) {
     if (!ctx->have_density) {
       rc = disph_exchange(ctx, DISPH_EXCHANGE_DENSITY, DISPH_OK, NULL);
       if (!rc) rc = disph_cells_build(ctx);
-      if (!rc) rc = disph_density_run(ctx);
+      if (!rc) rc = disph_density_run(ctx, 1);
       ctx->have_density = !rc;
     }
     rc = disph_exchange(ctx, DISPH_EXCHANGE_FORCE, rc, NULL);
@@ -246,7 +246,7 @@ DISPH_API int disph_step(disph_ctx *ctx, double dt_max, double *dt_taken) {
                           ctx->order[kdrift], "xyz"[ddrift], vdrift, dt);
   rc = disph_exchange(ctx, DISPH_EXCHANGE_DENSITY, rc, NULL); /* the ghosts' drifted state */
   if (!rc) rc = disph_cells_build(ctx);
-  if (!rc) rc = disph_density_run(ctx);
+  if (!rc) rc = disph_density_run(ctx, 0); /* a failure restores h from bk */
   if (!rc && sw) { /* alpha over the step, from the new div v (sorted order again) */
     for (size_t k = 0; k < n; k++) bk[NB * n + k] = dv0[ctx->order[k]];
     disph_av_switch_update(ctx, dt, bk + NB * n);

@@ -256,19 +256,6 @@ typedef struct dtls {
 
 static const double CD[4] = {0, 2.0, M_PI, 4.0 * M_PI / 3.0};
 
-/* what this pass does not compute keeps its value (written here, in
- * parallel, rather than copied up front) */
-static void dens_visit(void *user, int k) {
-  dpass *p = user;
-  const disph_ctx *ctx = p->ctx;
-  dens_out *o = &p->o;
-  if (!ctx->active[k]) {
-    o->h[k] = ctx->h[k], o->S[k] = ctx->S[k], o->f[k] = ctx->f[k], o->G[k] = ctx->G[k];
-    o->nngb[k] = ctx->nngb[k];
-  }
-  if (!ctx->active[k] || !p->divcurl) o->divv[k] = ctx->divv[k], o->curlv[k] = ctx->curlv[k];
-}
-
 static void dens_fini(void *user, void *tls) {
   dpass *p = user;
   dtls *t = tls;
@@ -489,32 +476,28 @@ int disph_density_pass(disph_ctx *ctx, const disph_scheme_def *sch) {
    * unless h comes from the number density). */
   double *wts = disph_malloc(n * sizeof *wts);
   double *sw = hnum ? disph_malloc(n * sizeof *sw) : wts;
-  if (!sw) {
+  if (!wts || !sw) {
+    if (sw != wts) free(sw);
     free(wts);
     return disph_ctx_seterr(ctx, DISPH_ERR_NOMEM, "out of memory in the density pass");
   }
+  /* The outputs are written in place, an active particle's by the thread of
+   * its leaf: the neighbour loop reads a particle's own h only (its leaf's
+   * search radius, before the leaf runs), the neighbours' weights from wts
+   * and their v and positions, none of which the pass writes.  Inactive
+   * particles (and div v, curl v when not computed) keep their values.  The
+   * callers have invalidated the density fields; disph_density_run restores h
+   * on failure. */
   dens_out o;
-  o.h = disph_malloc(n * sizeof(double));
-  o.S = disph_malloc(n * sizeof(double));
-  o.f = disph_malloc(n * sizeof(double));
-  o.G = disph_malloc(n * sizeof(double));
-  o.nngb = disph_malloc(n * sizeof(double));
-  o.divv = disph_malloc(n * sizeof(double));
-  o.curlv = disph_malloc(n * sizeof(double));
-  if (!wts || !o.h || !o.S || !o.f || !o.G || !o.nngb || !o.divv || !o.curlv) {
-    if (sw != wts) free(sw);
-    free(wts), free(o.h), free(o.S), free(o.f), free(o.G), free(o.nngb), free(o.divv),
-        free(o.curlv);
-    return disph_ctx_seterr(ctx, DISPH_ERR_NOMEM, "out of memory in the density pass");
-  }
+  o.h = ctx->h, o.S = ctx->S, o.f = ctx->f, o.G = ctx->G, o.nngb = ctx->nngb;
+  o.divv = ctx->divv, o.curlv = ctx->curlv;
   sch->weights(ctx, sw);
   double *sgnm = NULL;
   if (p->cullen) {
     sgnm = disph_malloc(n * sizeof *sgnm);
     if (!sgnm) {
       if (sw != wts) free(sw);
-      free(wts), free(o.h), free(o.S), free(o.f), free(o.G), free(o.nngb), free(o.divv),
-          free(o.curlv);
+      free(wts);
       return disph_ctx_seterr(ctx, DISPH_ERR_NOMEM, "out of memory in the density pass");
     }
     for (size_t k = 0; k < n; k++)
@@ -535,7 +518,7 @@ int disph_density_pass(disph_ctx *ctx, const disph_scheme_def *sch) {
   lp.aux = wts;
   lp.tls_size = sizeof(dtls);
   lp.user = p;
-  lp.visit = dens_visit;
+  lp.visit = NULL; /* what the pass does not compute keeps its value in place */
   lp.leaf = dens_leaf;
   lp.fini = dens_fini;
   if (disph_ngb_run(ctx, &lp)) {
@@ -545,14 +528,7 @@ int disph_density_pass(disph_ctx *ctx, const disph_scheme_def *sch) {
   if (sw != wts) free(sw);
   free(wts);
   free(sgnm);
-  if (p->bad_code != DISPH_OK) {
-    free(o.h), free(o.S), free(o.f), free(o.G), free(o.nngb), free(o.divv), free(o.curlv);
-    return disph_ctx_seterr(ctx, p->bad_code, "%s", p->bad_msg);
-  }
-  free(ctx->h), free(ctx->S), free(ctx->f), free(ctx->G), free(ctx->nngb), free(ctx->divv),
-      free(ctx->curlv);
-  ctx->h = o.h, ctx->S = o.S, ctx->f = o.f, ctx->G = o.G, ctx->nngb = o.nngb, ctx->divv = o.divv,
-  ctx->curlv = o.curlv;
+  if (p->bad_code != DISPH_OK) return disph_ctx_seterr(ctx, p->bad_code, "%s", p->bad_msg);
   const int nt = DISPH_PAR_THREADS(ctx, n);
   (void)nt; /* unused without OpenMP */
 #pragma omp parallel for num_threads(nt) schedule(static)
@@ -605,20 +581,25 @@ static int density_run(disph_ctx *ctx) {
   return disph_density_pass(ctx, sch);
 }
 
-/* A failed pass leaves h as it was: the SSPH start of GDISPH / DISPH_EOS
- * (prepare) and the final checks of a pass run after h is written (found by
- * tests/fuzz: DISPH_EOS with m = 2.4e-308, rho underflowing to 0). */
-int disph_density_run(disph_ctx *ctx) {
+/* A failed pass leaves h as it was (with restore_h; a caller that restores
+ * h itself on failure, e.g. disph_step from its backup, saves the copy): the
+ * SSPH start of GDISPH / DISPH_EOS (prepare) and the final checks of a pass
+ * run after h is written (found by tests/fuzz: DISPH_EOS with m = 2.4e-308,
+ * rho underflowing to 0). */
+int disph_density_run(disph_ctx *ctx, int restore_h) {
   const size_t n = ctx->n;
   /* the pass writes its outputs in place: until it succeeds none of them is
    * valid (tests/fuzz: a failed pass after a stalled step left div v = inf
    * readable with DISPH_OK); the callers set the flags again on success */
   ctx->have_density = ctx->have_forces = 0;
-  double *h0 = disph_malloc(n * sizeof *h0);
-  if (!h0) return disph_ctx_seterr(ctx, DISPH_ERR_NOMEM, "out of memory in the density pass");
-  memcpy(h0, ctx->h, n * sizeof *h0);
+  double *h0 = NULL;
+  if (restore_h) {
+    h0 = disph_malloc(n * sizeof *h0);
+    if (!h0) return disph_ctx_seterr(ctx, DISPH_ERR_NOMEM, "out of memory in the density pass");
+    memcpy(h0, ctx->h, n * sizeof *h0);
+  }
   const int rc = density_run(ctx);
-  if (rc) {
+  if (rc && h0) {
     memcpy(ctx->h, h0, n * sizeof *h0);
     disph_cells_refresh_h(ctx);
   }

@@ -289,7 +289,8 @@ static inline void disph_dist2_run(const disph_ctx *ctx, int start, int count, d
 
 /* density.c, forces.c */
 struct disph_scheme_def;
-int disph_density_run(disph_ctx *ctx);
+/* restore_h: a failed pass restores h (0: the caller restores it itself) */
+int disph_density_run(disph_ctx *ctx, int restore_h);
 /* One density pass with the given formulation (a scheme's prepare hook may
  * run another formulation's pass, e.g. GDISPH's start from the SSPH volume). */
 int disph_density_pass(disph_ctx *ctx, const struct disph_scheme_def *sch);

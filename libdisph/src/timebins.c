@@ -241,7 +241,7 @@ int disph_step_individual(disph_ctx *ctx, double dt_max, double *dt_taken) {
       s.dv0[k] = ctx->divv[k];
       s.dtk[k] = (double)s.L[ctx->order[k]] * tick;
     }
-    if ((rc = disph_density_run(ctx))) break;
+    if ((rc = disph_density_run(ctx, 0))) break; /* h: from bk on failure */
     if (sw) disph_av_switch_update_each(ctx, s.dtk, s.dv0);
     if ((rc = disph_forces_run(ctx))) break;
     /* closing half kicks, new steps, opening half kicks */

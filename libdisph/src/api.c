@@ -139,7 +139,8 @@ DISPH_API int disph_step(disph_ctx *ctx, double dt_max, double *dt_taken) {
   const double ufl = ctx->param[DISPH_PARAM_U_FLOOR];
   const disph_scheme_def *sch = disph_scheme_get(disph_ctx_ipar(ctx, DISPH_PARAM_SCHEME));
   const int gd = sch->kick_weight != NULL; /* the scheme evolves its weight Z */
-  enum { NB = 9, NV = 5 }; /* backup: pos, vel, u, h, Z; half step: v, u, Z */
+  /* backup: pos, vel, u, h (and Z); half step: v, u (and Z) */
+  const size_t NB = gd ? 9 : 8, NV = gd ? 5 : 4;
   double dt = dt_max;
   size_t kmin = n; /* the particle that sets dt, and by which criterion */
   int why = 0;
@@ -208,7 +209,7 @@ DISPH_API int disph_step(disph_ctx *ctx, double dt_max, double *dt_taken) {
     for (int d = 0; d < 3; d++) bk[NB * i + d] = ctx->pos[3 * k + d], bk[NB * i + 3 + d] = ctx->vel[3 * k + d];
     bk[NB * i + 6] = ctx->u[k];
     bk[NB * i + 7] = ctx->h[k];
-    bk[NB * i + 8] = gd ? ctx->Z[k] : 0.0;
+    if (gd) bk[NB * i + 8] = ctx->Z[k];
     if (sw) dv0[i] = ctx->divv[k], al0[i] = ctx->alpha[k];
   }
   long clips = ctx->u_clips;

@@ -30,7 +30,8 @@ static int check_ready(disph_ctx *ctx) {
     if (rc) return rc;
     ctx->have_density = ctx->have_forces = 0;
   }
-  return DISPH_OK;
+  /* the optional arrays (fields.h) that the parameters now call for */
+  return disph_fields_ensure(ctx);
 }
 
 DISPH_API int disph_compute_density(disph_ctx *ctx) {

@@ -337,7 +337,7 @@ static int cells_build(disph_ctx *ctx) {
   const int keep = ctx->nactive > 0;
   /* every double array of the field table (fields.h): state always,
    * results only when kept */
-#define LIST_D(m, nc, id, name, kind, check) {&ctx->m, nc, KIND_##kind == KIND_STATE},
+#define LIST_D(m, nc, id, name, kind, check, need, fill) {&ctx->m, nc, KIND_##kind == KIND_STATE},
   enum { KIND_STATE = 1, KIND_DENS = 2, KIND_FORCE = 3 };
   const struct {
     double **a;

@@ -40,7 +40,7 @@ typedef struct ck_material {
 
 static size_t arrays_bytes(size_t n) {
   size_t b = 0;
-#define SZ_D(m, nc, id, name, kind, check) b += (size_t)(nc) * n * sizeof(double);
+#define SZ_D(m, nc, id, name, kind, check, need, fill) b += (size_t)(nc) * n * sizeof(double);
 #define SZ_I(m, id, name, kind) b += n * sizeof(int32_t);
   DISPH_DOUBLE_ARRAYS(SZ_D)
   DISPH_INT_ARRAYS(SZ_I)
@@ -94,8 +94,14 @@ DISPH_API int disph_checkpoint_save(const disph_ctx *ctx_c, void *buf, size_t si
   for (int d = 0; d < 3; d++)
     s.box_lo[d] = ctx->box_lo[d], s.box_len[d] = ctx->box_len[d], s.periodic[d] = ctx->periodic[d];
   memcpy(p, &s, sizeof s), p += sizeof s;
-#define PUT_D(m, nc, id, name, kind, check)                      \
-  memcpy(p, ctx->m, (size_t)(nc) * n * sizeof(double));            \
+  /* an optional array not allocated (fields.h) is saved as its fill value */
+#define PUT_D(m, nc, id, name, kind, check, need, fill)                      \
+  if (ctx->m) {                                                              \
+    memcpy(p, ctx->m, (size_t)(nc) * n * sizeof(double));                   \
+  } else {                                                                   \
+    const double fv = (fill);                                                \
+    for (size_t i = 0; i < (size_t)(nc) * n; i++) memcpy(p + i * sizeof fv, &fv, sizeof fv); \
+  }                                                                          \
   p += (size_t)(nc) * n * sizeof(double);
 #define PUT_I(m, id, name, kind)              \
   memcpy(p, ctx->m, n * sizeof(int32_t));     \
@@ -110,6 +116,13 @@ DISPH_API int disph_checkpoint_save(const disph_ctx *ctx_c, void *buf, size_t si
   }
   memcpy(p, ctx->active, n);
   return DISPH_OK;
+}
+
+/* 1 if the m doubles at p (unaligned) all are v, bit for bit (-0 is not 0) */
+static int all_fill(const unsigned char *p, size_t m, double v) {
+  for (size_t i = 0; i < m; i++)
+    if (memcmp(p + i * sizeof v, &v, sizeof v)) return 0;
+  return 1;
 }
 
 DISPH_API int disph_checkpoint_load(disph_ctx *ctx, const void *buf, size_t size) {
@@ -160,11 +173,16 @@ DISPH_API int disph_checkpoint_load(disph_ctx *ctx, const void *buf, size_t size
   for (int d = 0; d < 3; d++)
     tmp.box_lo[d] = s.box_lo[d], tmp.box_len[d] = s.box_len[d], tmp.periodic[d] = s.periodic[d];
   int fail = 0;
-#define GET_D(m, nc, id, name, kind, check)                                     \
-  if ((tmp.m = disph_malloc((size_t)(nc) * n * sizeof(double))))                \
-    memcpy(tmp.m, p, (size_t)(nc) * n * sizeof(double));                       \
-  else                                                                          \
-    fail = 1;                                                                   \
+  /* an optional array (fields.h) that the loaded configuration does not use
+   * and that holds only its fill value stays unallocated */
+#define GET_D(m, nc, id, name, kind, check, need, fill)                                     \
+  if (DISPH_NEED_##need == DISPH_NEED_ALWAYS ||                                 \
+      !all_fill(p, (size_t)(nc) * n, (fill))) {                                 \
+    if ((tmp.m = disph_malloc((size_t)(nc) * n * sizeof(double))))              \
+      memcpy(tmp.m, p, (size_t)(nc) * n * sizeof(double));                     \
+    else                                                                        \
+      fail = 1;                                                                 \
+  }                                                                             \
   p += (size_t)(nc) * n * sizeof(double);
 #define GET_I(m, id, name, kind)                                                \
   if ((tmp.m = disph_malloc(n * sizeof(int32_t)))) memcpy(tmp.m, p, n * sizeof(int32_t)); \
@@ -178,6 +196,7 @@ DISPH_API int disph_checkpoint_load(disph_ctx *ctx, const void *buf, size_t size
   tmp.order = disph_malloc(n * sizeof(int));
   tmp.rank = disph_malloc(n * sizeof(int));
   tmp.active = disph_malloc(n);
+  if (!fail && disph_fields_ensure(&tmp)) fail = 1; /* what the parameters use */
   if (fail || !tmp.order || !tmp.rank || !tmp.active) {
     disph_ctx_free_state(&tmp);
     return disph_ctx_seterr(ctx, DISPH_ERR_NOMEM, "out of memory loading %zu particles", n);

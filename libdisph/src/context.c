@@ -129,7 +129,7 @@ DISPH_API disph_ctx *disph_ctx_create(void) {
 void disph_ctx_free_state(disph_ctx *ctx) {
   void *arrays[] = {ctx->px, ctx->py, ctx->pz, ctx->order, ctx->rank, ctx->active};
   for (size_t i = 0; i < sizeof arrays / sizeof arrays[0]; i++) free(arrays[i]);
-#define FREE_D(m, nc, id, name, kind, check) free(ctx->m);
+#define FREE_D(m, nc, id, name, kind, check, need, fill) free(ctx->m);
 #define FREE_I(m, id, name, kind) free(ctx->m);
   DISPH_DOUBLE_ARRAYS(FREE_D)
   DISPH_INT_ARRAYS(FREE_I)
@@ -239,13 +239,13 @@ DISPH_API const char *disph_kernel_name(int kernel) {
 /* Names and components from the field table (fields.h); every id below
  * DISPH_NFIELD has exactly one row. */
 DISPH_STATIC_ASSERT(DISPH_N_PUBLIC_DOUBLE + DISPH_N_INT == DISPH_NFIELD, field_table_count);
-#define NAME_D(m, nc, id, name, kind, check) [id] = name,
+#define NAME_D(m, nc, id, name, kind, check, need, fill) [id] = name,
 #define NAME_I(m, id, name, kind) [id] = name,
 static const char *FIELD_NAMES[DISPH_NFIELD] = {DISPH_PUBLIC_DOUBLE_ARRAYS(NAME_D)
                                                     DISPH_INT_ARRAYS(NAME_I)};
 #undef NAME_D
 #undef NAME_I
-#define NC_D(m, nc, id, name, kind, check) [id] = nc,
+#define NC_D(m, nc, id, name, kind, check, need, fill) [id] = nc,
 #define NC_I(m, id, name, kind) [id] = 1,
 static const int FIELD_NC[DISPH_NFIELD] = {DISPH_PUBLIC_DOUBLE_ARRAYS(NC_D)
                                                DISPH_INT_ARRAYS(NC_I)};

@@ -95,7 +95,7 @@ struct disph_ctx {
    * flags), density-pass results (S = the smoothed sum rho, q or y; rho, P,
    * cs, f, G = the pair grad-h term of a number-density h, ...), force-pass
    * results (acc, dudt, vsig, dt, dlnz = d ln dV/dt for the weight update) */
-#define DISPH_DECL_D(m, nc, id, name, kind, check) double *m;
+#define DISPH_DECL_D(m, nc, id, name, kind, check, need, fill) double *m;
 #define DISPH_DECL_I(m, id, name, kind) int32_t *m;
   DISPH_DOUBLE_ARRAYS(DISPH_DECL_D)
   DISPH_INT_ARRAYS(DISPH_DECL_I)
@@ -361,7 +361,18 @@ const disph_scheme_def *disph_scheme_get(int scheme);
 extern const disph_scheme_def disph_scheme_ssph, disph_scheme_disph, disph_scheme_gdisph,
     disph_scheme_disph_eos;
 
-/* particles.c: the array behind a public double field id, or NULL */
+/* particles.c: the array behind a public double field id, or NULL (another
+ * id, or an optional array of fields.h not allocated: it reads as its fill
+ * value); the member holding it */
 double *disph_field_ptr(const disph_ctx *ctx, int field);
+double **disph_field_slot(disph_ctx *ctx, int field);
+/* Allocate the optional arrays of fields.h that the configuration of ctx
+ * uses and are not yet allocated (each holding its fill value); DISPH_OK or
+ * DISPH_ERR_NOMEM (with the message).  Every compute call starts with it. */
+int disph_fields_ensure(disph_ctx *ctx);
+/* Allocate the array at *a (&ctx->member of a row of fields.h) if it is
+ * NULL, holding its fill value (a write to an optional array first calls
+ * this); DISPH_OK or DISPH_ERR_NOMEM. */
+int disph_array_alloc(disph_ctx *ctx, double **a);
 
 #endif

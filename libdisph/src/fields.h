@@ -8,7 +8,7 @@
  * field is one row (plus its enum value in disph.h); the counts are checked
  * at compile time below.
  *
- * DISPH_DOUBLE_ARRAYS(X): X(member, ncomp, field id or -1, name, kind, check)
+ * DISPH_DOUBLE_ARRAYS(X): X(member, ncomp, field id or -1, name, kind, check, need, fill)
  *   kind   STATE   an input kept for every particle (valid without a pass),
  *                  always moved by the re-sort
  *          DENS    made by the density pass
@@ -17,45 +17,56 @@
  *          their values survive the next pass: an active subset)
  *   check  what disph_set_field accepts: POSITION (finite, inside the
  *          periodic box), FINITE, POSITIVE (finite, > 0), NOSET (read only)
+ *   need   when the array exists: ALWAYS (allocated with the particles), or
+ *          only while the configuration uses it: WEIGHT (a scheme with an
+ *          evolved weight, gdisph and disph_eos), SWITCH (a viscosity
+ *          switch), CULLEN (the Cullen & Dehnen switch).  Such an array is
+ *          NULL until needed (disph_fields_ensure at every compute call, or
+ *          a write that allocates it: set_field, ghost unpack), and a NULL
+ *          array reads as `fill` everywhere (get_field, checkpoints, ghost
+ *          records): the value it holds from its allocation until written.
+ *          Once allocated it stays (changing the configuration back keeps
+ *          its values, as before).
+ *   fill   that value (eu, ev: the ideal gas's 1 until a density pass)
  * DISPH_INT_ARRAYS(X): X(member, field id, name, kind) -- int32 state.
  */
 #ifndef DISPH_FIELDS_H
 #define DISPH_FIELDS_H
 
 #define DISPH_PUBLIC_DOUBLE_ARRAYS(X)                                         \
-  X(pos, 3, DISPH_FIELD_POS, "pos", STATE, POSITION)                     \
-  X(vel, 3, DISPH_FIELD_VEL, "vel", STATE, FINITE)                       \
-  X(mass, 1, DISPH_FIELD_MASS, "mass", STATE, POSITIVE)                  \
-  X(u, 1, DISPH_FIELD_U, "u", STATE, POSITIVE)                           \
-  X(h, 1, DISPH_FIELD_H, "h", STATE, POSITIVE)                           \
-  X(acc, 3, DISPH_FIELD_ACC, "acc", FORCE, NOSET)                        \
-  X(dudt, 1, DISPH_FIELD_DUDT, "dudt", FORCE, NOSET)                     \
-  X(rho, 1, DISPH_FIELD_RHO, "rho", DENS, POSITIVE)                      \
-  X(S, 1, DISPH_FIELD_Q, "q", DENS, POSITIVE)                            \
-  X(P, 1, DISPH_FIELD_P, "p", DENS, POSITIVE)                            \
-  X(cs, 1, DISPH_FIELD_CS, "cs", DENS, POSITIVE)                         \
-  X(f, 1, DISPH_FIELD_GRADH, "gradh", DENS, POSITIVE)                    \
-  X(nngb, 1, DISPH_FIELD_NNGB, "nngb", DENS, NOSET)                      \
-  X(vsig, 1, DISPH_FIELD_VSIG, "vsig", FORCE, NOSET)                     \
-  X(dt, 1, DISPH_FIELD_DT, "dt", FORCE, NOSET)                           \
-  X(balsara, 1, DISPH_FIELD_BALSARA, "balsara", DENS, FINITE)            \
-  X(divv, 1, DISPH_FIELD_DIVV, "divv", DENS, NOSET)                      \
-  X(curlv, 1, DISPH_FIELD_CURLV, "curlv", DENS, NOSET)                   \
-  X(Z, 1, DISPH_FIELD_Z, "z", STATE, POSITIVE)                           \
-  X(G, 1, DISPH_FIELD_GRADH_G, "gradh_g", DENS, FINITE)                  \
-  X(alpha, 1, DISPH_FIELD_ALPHA, "alpha", STATE, FINITE)
+  X(pos, 3, DISPH_FIELD_POS, "pos", STATE, POSITION, ALWAYS, 0.0)         \
+  X(vel, 3, DISPH_FIELD_VEL, "vel", STATE, FINITE, ALWAYS, 0.0)           \
+  X(mass, 1, DISPH_FIELD_MASS, "mass", STATE, POSITIVE, ALWAYS, 0.0)      \
+  X(u, 1, DISPH_FIELD_U, "u", STATE, POSITIVE, ALWAYS, 0.0)               \
+  X(h, 1, DISPH_FIELD_H, "h", STATE, POSITIVE, ALWAYS, 0.0)               \
+  X(acc, 3, DISPH_FIELD_ACC, "acc", FORCE, NOSET, ALWAYS, 0.0)            \
+  X(dudt, 1, DISPH_FIELD_DUDT, "dudt", FORCE, NOSET, ALWAYS, 0.0)         \
+  X(rho, 1, DISPH_FIELD_RHO, "rho", DENS, POSITIVE, ALWAYS, 0.0)          \
+  X(S, 1, DISPH_FIELD_Q, "q", DENS, POSITIVE, ALWAYS, 0.0)                \
+  X(P, 1, DISPH_FIELD_P, "p", DENS, POSITIVE, ALWAYS, 0.0)                \
+  X(cs, 1, DISPH_FIELD_CS, "cs", DENS, POSITIVE, ALWAYS, 0.0)             \
+  X(f, 1, DISPH_FIELD_GRADH, "gradh", DENS, POSITIVE, ALWAYS, 0.0)        \
+  X(nngb, 1, DISPH_FIELD_NNGB, "nngb", DENS, NOSET, ALWAYS, 0.0)          \
+  X(vsig, 1, DISPH_FIELD_VSIG, "vsig", FORCE, NOSET, ALWAYS, 0.0)         \
+  X(dt, 1, DISPH_FIELD_DT, "dt", FORCE, NOSET, ALWAYS, 0.0)               \
+  X(balsara, 1, DISPH_FIELD_BALSARA, "balsara", DENS, FINITE, ALWAYS, 0.0) \
+  X(divv, 1, DISPH_FIELD_DIVV, "divv", DENS, NOSET, ALWAYS, 0.0)          \
+  X(curlv, 1, DISPH_FIELD_CURLV, "curlv", DENS, NOSET, ALWAYS, 0.0)       \
+  X(Z, 1, DISPH_FIELD_Z, "z", STATE, POSITIVE, WEIGHT, 0.0)               \
+  X(G, 1, DISPH_FIELD_GRADH_G, "gradh_g", DENS, FINITE, ALWAYS, 0.0)      \
+  X(alpha, 1, DISPH_FIELD_ALPHA, "alpha", STATE, FINITE, SWITCH, 0.0)
 
 /* internal arrays (no field id) */
 #define DISPH_INTERNAL_DOUBLE_ARRAYS(X)                                  \
   /* the volume rate d ln dV/dt of the last force pass */                \
-  X(dlnz, 1, -1, NULL, FORCE, NOSET)                                     \
+  X(dlnz, 1, -1, NULL, FORCE, NOSET, WEIGHT, 0.0)                         \
   /* from the EOS: P / rho and the weight-kick exponents (GDISPH, DISPH_EOS) */ \
-  X(prho, 1, -1, NULL, DENS, NOSET)                                      \
-  X(eu, 1, -1, NULL, DENS, NOSET)                                        \
-  X(ev, 1, -1, NULL, DENS, NOSET)                                        \
+  X(prho, 1, -1, NULL, DENS, NOSET, WEIGHT, 0.0)                          \
+  X(eu, 1, -1, NULL, DENS, NOSET, WEIGHT, 1.0)                            \
+  X(ev, 1, -1, NULL, DENS, NOSET, WEIGHT, 1.0)                            \
   /* Cullen & Dehnen switch: tr(S S^T) of the velocity shear and R */   \
-  X(shear2, 1, -1, NULL, DENS, NOSET)                                    \
-  X(Rdiv, 1, -1, NULL, DENS, NOSET)
+  X(shear2, 1, -1, NULL, DENS, NOSET, CULLEN, 0.0)                        \
+  X(Rdiv, 1, -1, NULL, DENS, NOSET, CULLEN, 0.0)
 
 #define DISPH_DOUBLE_ARRAYS(X) DISPH_PUBLIC_DOUBLE_ARRAYS(X) DISPH_INTERNAL_DOUBLE_ARRAYS(X)
 
@@ -63,9 +74,12 @@
   X(flags, DISPH_FIELD_FLAGS, "flags", STATE)          \
   X(mat, DISPH_FIELD_MATERIAL, "material", STATE)
 
+/* the `need` column */
+enum { DISPH_NEED_ALWAYS = 0, DISPH_NEED_WEIGHT, DISPH_NEED_SWITCH, DISPH_NEED_CULLEN };
+
 /* Counts, checked against DISPH_NFIELD in context.c. */
 #define DISPH_COUNT_I(m, id, name, kind) +1
-#define DISPH_COUNT_D(m, nc, id, name, kind, check) +1
+#define DISPH_COUNT_D(m, nc, id, name, kind, check, need, fill) +1
 enum {
   DISPH_N_PUBLIC_DOUBLE = 0 DISPH_PUBLIC_DOUBLE_ARRAYS(DISPH_COUNT_D),
   DISPH_N_INT = 0 DISPH_INT_ARRAYS(DISPH_COUNT_I),

@@ -52,7 +52,7 @@ static int ncomp(int field) { return field == DISPH_FIELD_MATERIAL ? 1 : disph_f
 
 /* doubles of a STATE record: the validity word, every double array of the
  * field table, every int32 array */
-#define STATE_SIZE_D(m, nc, id, name, kind, check) +(nc)
+#define STATE_SIZE_D(m, nc, id, name, kind, check, need, fill) +(nc)
 #define STATE_SIZE_I(m, id, name, kind) +1
 enum { STATE_SIZE = 1 DISPH_DOUBLE_ARRAYS(STATE_SIZE_D) DISPH_INT_ARRAYS(STATE_SIZE_I) };
 #undef STATE_SIZE_D
@@ -81,7 +81,7 @@ DISPH_API int disph_ghost_record_offset(const disph_ctx *ctx, int pass, int fiel
   if (!ctx) return -1;
   if (pass == DISPH_GHOST_STATE) {
     int off = 1;
-#define OFF_D(m, nc, id, name, kind, check) \
+#define OFF_D(m, nc, id, name, kind, check, need, fill) \
   if ((id) >= 0 && (id) == field) return off; \
   off += (nc);
 #define OFF_I(m, id, name, kind) \
@@ -133,8 +133,8 @@ DISPH_API int disph_ghost_pack(const disph_ctx *ctx_c, int pass, size_t nidx, co
       const size_t k = (size_t)ctx->rank[idx[a]];
       double *o = buf + a * STATE_SIZE;
       *o++ = word;
-#define PACK_D(m, nc, id, name, kind, check) \
-  for (int c = 0; c < (nc); c++) *o++ = ctx->m[(size_t)(nc) * k + c];
+#define PACK_D(m, nc, id, name, kind, check, need, fill) \
+  for (int c = 0; c < (nc); c++) *o++ = ctx->m ? ctx->m[(size_t)(nc) * k + c] : (fill);
 #define PACK_I(m, id, name, kind) *o++ = (double)ctx->m[k];
       DISPH_DOUBLE_ARRAYS(PACK_D)
       DISPH_INT_ARRAYS(PACK_I)
@@ -161,8 +161,8 @@ DISPH_API int disph_ghost_pack(const disph_ctx *ctx_c, int pass, size_t nidx, co
         *o++ = ctx->S[k] * sch->q_per_S(ctx, k);
       } else {
         const int nc = ncomp(f[i]);
-        const double *src = disph_field_ptr(ctx, f[i]);
-        for (int c = 0; c < nc; c++) *o++ = src[(size_t)nc * k + c];
+        const double *src = disph_field_ptr(ctx, f[i]); /* NULL: not allocated, zeros */
+        for (int c = 0; c < nc; c++) *o++ = src ? src[(size_t)nc * k + c] : 0.0;
       }
     }
   }
@@ -205,6 +205,8 @@ static int check_value(disph_ctx *ctx, size_t a, int field, int c, double x) {
   return DISPH_OK;
 }
 
+static int same_bits(double a, double b) { return !memcmp(&a, &b, sizeof a); }
+
 static int unpack_state(disph_ctx *ctx, size_t nidx, const size_t *idx, const double *buf) {
   const size_t n = ctx->n;
   if (nidx != n)
@@ -232,7 +234,7 @@ static int unpack_state(disph_ctx *ctx, size_t nidx, const size_t *idx, const do
     const double *o = r + 1;
   /* state fields by their rule (Z only when set), results by theirs when
    * the record says they are current, everything else finite */
-#define CHECK_D(m, nc, id, name, kind, check)                                           \
+#define CHECK_D(m, nc, id, name, kind, check, need, fill)                                           \
   for (int c = 0; c < (nc) && !rc; c++, o++) {                                         \
     const int fid = (id) >= 0 ? (id) : DISPH_FIELD_DIVV; /* internal: finite */        \
     const int cur = KIND_##kind == 1 ? !(fid == DISPH_FIELD_Z && !((unsigned)w & 4))    \
@@ -249,11 +251,29 @@ static int unpack_state(disph_ctx *ctx, size_t nidx, const size_t *idx, const do
   }
   free(mark);
   if (rc) return rc;
+  /* the optional arrays (fields.h) the records fill with other values than
+   * their fill, and those the configuration uses, before anything is written */
+  if ((rc = disph_fields_ensure(ctx))) return rc;
+  {
+    size_t off = 1;
+#define ALLOC_D(m, nc, id, name, kind, check, need, fill)                      \
+  for (size_t a = 0; a < n && !rc && !ctx->m; a++)                             \
+    for (int c = 0; c < (nc); c++)                                             \
+      if (!same_bits(buf[a * STATE_SIZE + off + (size_t)c], (fill))) {         \
+        rc = disph_array_alloc(ctx, &ctx->m);                                  \
+        break;                                                                 \
+      }                                                                        \
+  off += (nc);
+    DISPH_DOUBLE_ARRAYS(ALLOC_D)
+#undef ALLOC_D
+    if (rc) return rc;
+  }
   for (size_t a = 0; a < n; a++) {
     const size_t k = (size_t)ctx->rank[idx[a]];
     const double *o = buf + a * STATE_SIZE + 1;
-#define WRITE_D(m, nc, id, name, kind, check) \
-  for (int c = 0; c < (nc); c++) ctx->m[(size_t)(nc) * k + c] = *o++;
+#define WRITE_D(m, nc, id, name, kind, check, need, fill) \
+  for (int c = 0; c < (nc); c++, o++)                     \
+    if (ctx->m) ctx->m[(size_t)(nc) * k + c] = *o; /* else all are its fill */
 #define WRITE_I(m, id, name, kind) ctx->m[k] = (int32_t)*o++;
     DISPH_DOUBLE_ARRAYS(WRITE_D)
     DISPH_INT_ARRAYS(WRITE_I)
@@ -312,6 +332,13 @@ DISPH_API int disph_ghost_unpack(disph_ctx *ctx, int pass, size_t nidx, const si
     has_rho |= f[i] == DISPH_FIELD_RHO || f[i] == DISPH_FIELD_P;
     has_h |= f[i] == DISPH_FIELD_H;
   }
+  /* the arrays written (and those the scheme's hooks read), before any write */
+  if ((rc = disph_fields_ensure(ctx))) return rc;
+  for (int i = 0; i < nf && !rc; i++)
+    if (f[i] != DISPH_FIELD_MATERIAL && f[i] != DISPH_FIELD_Q)
+      rc = disph_array_alloc(ctx, disph_field_slot(ctx, f[i]));
+  if (!rc && has_rho) rc = disph_array_alloc(ctx, &ctx->prho);
+  if (rc) return rc;
   for (size_t a = 0; a < nidx; a++) {
     const size_t k = (size_t)ctx->rank[idx[a]];
     const double *o = buf + a * rs;

@@ -57,7 +57,7 @@ enum { CHECK_FINITE = 0, CHECK_POSITIVE = 1, CHECK_POSITION = 2, CHECK_NOSET = -
 enum { KIND_STATE = 1, KIND_DENS = 2, KIND_FORCE = 3 };
 static int field_kind(int field) {
   switch (field) {
-#define CASE_KIND(m, nc, id, name, kind, check) \
+#define CASE_KIND(m, nc, id, name, kind, check, need, fill) \
   case id: return CHECK_##check;
     DISPH_PUBLIC_DOUBLE_ARRAYS(CASE_KIND)
 #undef CASE_KIND
@@ -69,7 +69,7 @@ static int field_kind(int field) {
  * pass): pos .. h and the evolved weight Z; every other field is a computed output. */
 static int is_state_field(int field) {
   switch (field) {
-#define CASE_STATE(m, nc, id, name, kind, check) \
+#define CASE_STATE(m, nc, id, name, kind, check, need, fill) \
   case id: return KIND_##kind == KIND_STATE;
     DISPH_PUBLIC_DOUBLE_ARRAYS(CASE_STATE)
 #undef CASE_STATE
@@ -79,11 +79,78 @@ static int is_state_field(int field) {
 
 static int is_force_field(int field) {
   switch (field) {
-#define CASE_FORCE(m, nc, id, name, kind, check) \
+#define CASE_FORCE(m, nc, id, name, kind, check, need, fill) \
   case id: return KIND_##kind == KIND_FORCE;
     DISPH_PUBLIC_DOUBLE_ARRAYS(CASE_FORCE)
 #undef CASE_FORCE
   default: return 0;
+  }
+}
+
+/* The `need` column of fields.h: does the configuration of ctx use it? */
+static int needed(const disph_ctx *ctx, int need) {
+  const disph_scheme_def *sch = disph_scheme_get(disph_ctx_ipar(ctx, DISPH_PARAM_SCHEME));
+  const int sw = disph_ctx_ipar(ctx, DISPH_PARAM_AV_SWITCH);
+  switch (need) {
+  case DISPH_NEED_ALWAYS: return 1;
+  case DISPH_NEED_WEIGHT: return sch && (sch->kick_weight || sch->eos_derivs);
+  case DISPH_NEED_SWITCH: return sw != DISPH_AV_SWITCH_NONE;
+  case DISPH_NEED_CULLEN: return sw == DISPH_AV_SWITCH_CULLEN;
+  default: return 1;
+  }
+}
+
+/* One array of nc n doubles, every value fill (NULL when out of memory). */
+static double *new_array(size_t n, int nc, double fill) {
+  if (fill == 0.0) return disph_calloc((size_t)nc * n, sizeof(double));
+  double *a = disph_malloc((size_t)nc * n * sizeof(double));
+  if (a)
+    for (size_t i = 0; i < (size_t)nc * n; i++) a[i] = fill;
+  return a;
+}
+
+/* Allocate the array at *a (a member of ctx: a row of fields.h) if it is
+ * NULL, holding its fill value. */
+int disph_array_alloc(disph_ctx *ctx, double **a) {
+  if (*a) return DISPH_OK;
+#define ROW_ALLOC(m, nc, id, name, kind, check, need, fill) \
+  if (a == &ctx->m) *a = new_array(ctx->n, nc, fill);
+  DISPH_DOUBLE_ARRAYS(ROW_ALLOC)
+#undef ROW_ALLOC
+  if (!*a)
+    return disph_ctx_seterr(ctx, DISPH_ERR_NOMEM, "out of memory for the arrays of %zu particles",
+                            ctx->n);
+  return DISPH_OK;
+}
+
+int disph_fields_ensure(disph_ctx *ctx) {
+  int rc = DISPH_OK;
+#define ROW_ENSURE(m, nc, id, name, kind, check, need, fill) \
+  if (!rc && !ctx->m && needed(ctx, DISPH_NEED_##need)) rc = disph_array_alloc(ctx, &ctx->m);
+  DISPH_DOUBLE_ARRAYS(ROW_ENSURE)
+#undef ROW_ENSURE
+  return rc;
+}
+
+/* 1 for a public double field id */
+static int is_double_field(int field) {
+  switch (field) {
+#define CASE_D(m, nc, id, name, kind, check, need, fill) \
+  case id: return 1;
+    DISPH_PUBLIC_DOUBLE_ARRAYS(CASE_D)
+#undef CASE_D
+  default: return 0;
+  }
+}
+
+/* What an unallocated public double field reads as (fields.h, fill) */
+static double field_fill(int field) {
+  switch (field) {
+#define CASE_FILL(m, nc, id, name, kind, check, need, fill) \
+  case id: return fill;
+    DISPH_PUBLIC_DOUBLE_ARRAYS(CASE_FILL)
+#undef CASE_FILL
+  default: return 0.0;
   }
 }
 
@@ -112,7 +179,10 @@ DISPH_API int disph_set_particles(disph_ctx *ctx, size_t n, const double *pos, c
   tmp.dim = dim;
   for (int d = 0; d < 3; d++) tmp.box_lo[d] = lo[d], tmp.box_len[d] = len[d], tmp.periodic[d] = per[d];
   int fail = 0;
-#define ALLOC_D(m, nc, id, name, kind, check) fail |= !(tmp.m = disph_calloc((size_t)(nc) * n, sizeof(double)));
+  /* the arrays of fields.h that the configuration uses (the others follow
+   * when needed: disph_fields_ensure) */
+#define ALLOC_D(m, nc, id, name, kind, check, need, fill) \
+  if (needed(&tmp, DISPH_NEED_##need)) fail |= !(tmp.m = new_array(n, nc, fill));
 #define ALLOC_I(m, id, name, kind) fail |= !(tmp.m = disph_calloc(n, sizeof(int32_t)));
   DISPH_DOUBLE_ARRAYS(ALLOC_D)
   DISPH_INT_ARRAYS(ALLOC_I)
@@ -124,7 +194,6 @@ DISPH_API int disph_set_particles(disph_ctx *ctx, size_t n, const double *pos, c
   fail |= !tmp.order || !tmp.rank || !tmp.active;
   if (!fail) {
     for (size_t i = 0; i < n; i++) {
-      tmp.eu[i] = tmp.ev[i] = 1.0; /* the ideal gas's, until a density pass */
       tmp.order[i] = (int)i;
       tmp.active[i] = 1;
       tmp.mass[i] = mass[i];
@@ -154,10 +223,22 @@ DISPH_API int disph_set_particles(disph_ctx *ctx, size_t n, const double *pos, c
   return DISPH_OK;
 }
 
-/* The array behind a public double field (NULL for another id). */
+/* The member holding the array of a public double field (NULL for another id). */
+double **disph_field_slot(disph_ctx *ctx, int field) {
+  switch (field) {
+#define CASE_SLOT(m, nc, id, name, kind, check, need, fill) \
+  case id: return &ctx->m;
+    DISPH_PUBLIC_DOUBLE_ARRAYS(CASE_SLOT)
+#undef CASE_SLOT
+  default: return NULL;
+  }
+}
+
+/* The array behind a public double field (NULL for another id, or an
+ * optional array not allocated: it reads as its fill value). */
 double *disph_field_ptr(const disph_ctx *ctx, int field) {
   switch (field) {
-#define CASE_PTR(m, nc, id, name, kind, check) \
+#define CASE_PTR(m, nc, id, name, kind, check, need, fill) \
   case id: return ctx->m;
     DISPH_PUBLIC_DOUBLE_ARRAYS(CASE_PTR)
 #undef CASE_PTR
@@ -190,13 +271,19 @@ DISPH_API int disph_set_field(disph_ctx *ctx, int field, size_t n, const double 
     return disph_ctx_seterr(ctx, DISPH_ERR_STATE,
                             "dimension or periodicity changed: call disph_set_particles again");
   if ((rc = check_array(ctx, field, data, n, nc, kind, dim, lo, len, per))) return rc;
-  double *dst = disph_field_ptr(ctx, field);
   const int is_input = is_state_field(field);
   if (!is_input && ctx->nactive == 0)
     return disph_ctx_seterr(ctx, DISPH_ERR_STATE,
                             "%s is computed for every active particle, and with no active list "
                             "all are active: set an active list (disph_set_active) first",
                             disph_field_name(field));
+  /* the arrays this call writes or its scheme hooks read (fields.h: an
+   * optional array is allocated when first written), before anything changes */
+  if ((rc = disph_fields_ensure(ctx))) return rc;
+  if ((rc = disph_array_alloc(ctx, disph_field_slot(ctx, field)))) return rc;
+  if ((field == DISPH_FIELD_RHO || field == DISPH_FIELD_P) && (rc = disph_array_alloc(ctx, &ctx->prho)))
+    return rc;
+  double *dst = disph_field_ptr(ctx, field);
   double *old_pos = NULL; /* POS: kept in caller order until the cells are rebuilt */
   if (field == DISPH_FIELD_POS) {
     old_pos = disph_malloc(3 * n * sizeof *old_pos);
@@ -335,7 +422,7 @@ DISPH_API int disph_get_field(const disph_ctx *ctx_c, int field, size_t n, doubl
   int rc = need_particles(ctx, n);
   if (rc) return rc;
   if (!out) return disph_ctx_seterr(ctx, DISPH_ERR_INVALID_ARG, "out is NULL");
-  if (field == DISPH_FIELD_FLAGS || field == DISPH_FIELD_MATERIAL || !disph_field_ptr(ctx, field))
+  if (!is_double_field(field))
     return disph_ctx_seterr(ctx, DISPH_ERR_INVALID_ARG, "field %d cannot be read as double", field);
   const int is_force = is_force_field(field);
   const int is_density = !is_state_field(field) && !is_force;
@@ -357,10 +444,11 @@ DISPH_API int disph_get_field(const disph_ctx *ctx_c, int field, size_t n, doubl
   const double *src = disph_field_ptr(ctx, field);
   const int is_q = field == DISPH_FIELD_Q;
   const int all = is_state_field(field) || ctx->nactive == 0;
+  const double fill = field_fill(field); /* an array not allocated (fields.h) */
   for (size_t k = 0; k < n; k++) {
     if (!all && !ctx->active[k]) continue;
     const size_t i = (size_t)ctx->order[k];
-    for (int c = 0; c < nc; c++) out[i * nc + c] = src[k * nc + c];
+    for (int c = 0; c < nc; c++) out[i * nc + c] = src ? src[k * nc + c] : fill;
     if (is_q) out[i] *= sch->q_per_S(ctx, k);
   }
   disph_ctx_clear_error(ctx);

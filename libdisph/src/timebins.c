@@ -169,7 +169,7 @@ int disph_step_individual(disph_ctx *ctx, double dt_max, double *dt_taken) {
     const size_t i = (size_t)ctx->order[k];
     double *b = s.bk + 10 * i;
     for (int d = 0; d < 3; d++) b[d] = ctx->pos[3 * k + d], b[3 + d] = ctx->vel[3 * k + d];
-    b[6] = ctx->u[k], b[7] = ctx->h[k], b[8] = gd ? ctx->Z[k] : 0.0, b[9] = ctx->alpha[k];
+    b[6] = ctx->u[k], b[7] = ctx->h[k], b[8] = gd ? ctx->Z[k] : 0.0, b[9] = ctx->alpha ? ctx->alpha[k] : 0.0;
   }
 
   /* bins (caller order), then the limiter's rule (1) to a fixed point */
@@ -338,7 +338,7 @@ int disph_step_individual(disph_ctx *ctx, double dt_max, double *dt_taken) {
       for (int d = 0; d < 3; d++) ctx->pos[3 * k + d] = b[d], ctx->vel[3 * k + d] = b[3 + d];
       ctx->u[k] = b[6], ctx->h[k] = b[7];
       if (gd) ctx->Z[k] = b[8];
-      ctx->alpha[k] = b[9];
+      if (ctx->alpha) ctx->alpha[k] = b[9];
       ctx->active[k] = 1;
     }
     ctx->nactive = 0;

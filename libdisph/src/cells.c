@@ -351,6 +351,9 @@ static int cells_build(disph_ctx *ctx) {
 #undef LIST_I
   };
   enum { NI = sizeof iarr / sizeof iarr[0] };
+  /* the scratch (3 doubles a particle) holds order, the int arrays and the
+   * active marks (a division by zero here fails the build) */
+  enum { SCRATCH_FITS = 1 / ((NI + 1) * 4 + 1 <= 3 * 8) };
   double *pa[3] = {ctx->px, ctx->py, ctx->pz};
   int fail = 0, newpa[3] = {0, 0, 0};
   for (int d = 0; d < 3; d++)
@@ -369,25 +372,34 @@ static int cells_build(disph_ctx *ctx) {
   }
   {
     const int *restrict pm = perm;
-    /* order (and rank from it), the active marks, the per-axis positions */
+    /* the int arrays (order, and rank from it; flags, material) and the
+     * active marks: gathered into the scratch, then copied back */
     {
-      int *restrict io = (int *)scr;
+      int32_t *restrict io = (int32_t *)scr; /* order, then the int arrays: n each */
+      unsigned char *restrict ac = (unsigned char *)(io + (size_t)(NI + 1) * n);
       const int *restrict o0 = ctx->order;
       int *restrict rank = ctx->rank;
-#pragma omp parallel for num_threads(nt) schedule(static)
-      for (size_t k = 0; k < n; k++) {
-        const int ci = o0[pm[k]];
-        io[k] = ci;
-        rank[ci] = (int)k;
-      }
-      memcpy(ctx->order, io, n * sizeof *io);
-    }
-    {
-      unsigned char *restrict ac = (unsigned char *)scr;
       const unsigned char *restrict a0 = ctx->active;
-#pragma omp parallel for num_threads(nt) schedule(static)
-      for (size_t k = 0; k < n; k++) ac[k] = a0[pm[k]];
-      memcpy(ctx->active, ac, n);
+      int32_t *isrc[NI];
+      for (int i = 0; i < NI; i++) isrc[i] = *iarr[i];
+#pragma omp parallel num_threads(nt)
+      {
+#pragma omp for schedule(static)
+        for (size_t k = 0; k < n; k++) {
+          const size_t q = (size_t)pm[k];
+          const int ci = o0[q];
+          io[k] = ci;
+          rank[ci] = (int)k;
+          for (int i = 0; i < NI; i++) io[(size_t)(i + 1) * n + k] = isrc[i][q];
+          ac[k] = a0[q];
+        }
+#pragma omp for schedule(static)
+        for (size_t k = 0; k < n; k++) {
+          ctx->order[k] = io[k];
+          for (int i = 0; i < NI; i++) isrc[i][k] = io[(size_t)(i + 1) * n + k];
+          ctx->active[k] = ac[k];
+        }
+      }
     }
     const double *restrict p0 = ctx->pos;
     double *restrict x = pa[0], *restrict y = pa[1], *restrict z = pa[2];
@@ -396,25 +408,43 @@ static int cells_build(disph_ctx *ctx) {
       const size_t q = (size_t)pm[k];
       x[k] = p0[3 * q], y[k] = p0[3 * q + 1], z[k] = p0[3 * q + 2];
     }
-    for (int i = 0; i < NI; i++) {
-      int32_t *restrict di = (int32_t *)scr;
-      const int32_t *restrict si = *iarr[i];
-#pragma omp parallel for num_threads(nt) schedule(static)
-      for (size_t k = 0; k < n; k++) di[k] = si[pm[k]];
-      memcpy(*iarr[i], di, n * sizeof *di);
-    }
-    for (int i = 0; i < NA; i++) {
-      double *a = *arr[i].a;
-      if (!a || !(keep || arr[i].state)) continue;
-      const size_t nc = (size_t)arr[i].nc;
-      double *restrict dd = scr;
-      const double *restrict sd = a;
-#pragma omp parallel for num_threads(nt) schedule(static)
-      for (size_t k = 0; k < n; k++) {
-        const size_t q = (size_t)pm[k];
-        for (size_t c = 0; c < nc; c++) dd[nc * k + c] = sd[nc * q + c];
+    /* the double arrays that move, in groups of at most 3 components (one
+     * 3-vector, or up to three scalars), each gathered into its part of the
+     * scratch and then copied back */
+    int i = 0;
+    while (i < NA) {
+      double *ga[3];
+      int gc[3], ng = 0, width = 0;
+      for (; i < NA; i++) {
+        double *a = *arr[i].a;
+        if (!a || !(keep || arr[i].state)) continue;
+        if (width + arr[i].nc > 3) break;
+        ga[ng] = a, gc[ng] = arr[i].nc, ng++;
+        width += arr[i].nc;
       }
-      memcpy(a, dd, nc * n * sizeof *dd);
+      if (ng == 0) continue;
+#pragma omp parallel num_threads(nt)
+      {
+#pragma omp for schedule(static)
+        for (size_t k = 0; k < n; k++) {
+          const size_t q = (size_t)pm[k];
+          double *restrict seg = scr;
+          for (int g = 0; g < ng; g++) {
+            const size_t nc = (size_t)gc[g];
+            for (size_t c = 0; c < nc; c++) seg[nc * k + c] = ga[g][nc * q + c];
+            seg += nc * n;
+          }
+        }
+#pragma omp for schedule(static)
+        for (size_t k = 0; k < n; k++) {
+          const double *restrict seg = scr;
+          for (int g = 0; g < ng; g++) {
+            const size_t nc = (size_t)gc[g];
+            for (size_t c = 0; c < nc; c++) ga[g][nc * k + c] = seg[nc * k + c];
+            seg += nc * n;
+          }
+        }
+      }
     }
   }
   free(scr);

@@ -555,8 +555,10 @@ int disph_density_pass(disph_ctx *ctx, const disph_scheme_def *sch) {
     if (!ctx->active[k]) continue;
     /* every field the pass writes (curl v, f, G and the Balsara factor too:
      * tests/fuzz found curl v = inf with DISPH_OK) */
-    const double v[10] = {ctx->S[k], ctx->rho[k], ctx->P[k], ctx->cs[k], ctx->divv[k],
-                          ctx->curlv[k], ctx->f[k], ctx->G[k], ctx->balsara[k], ctx->h[k]};
+    /* div v, curl v: absent (fields.h) without the Balsara factor or a switch */
+    const double dvk = ctx->divv ? ctx->divv[k] : 0.0, cvk = ctx->curlv ? ctx->curlv[k] : 0.0;
+    const double v[10] = {ctx->S[k], ctx->rho[k], ctx->P[k], ctx->cs[k], dvk,
+                          cvk, ctx->f[k], ctx->G[k], ctx->balsara[k], ctx->h[k]};
     static const char *const what[10] = {"smoothed sum", "density", "pressure", "sound speed",
                                          "velocity divergence", "velocity curl",
                                          "grad-h factor f", "grad-h term G", "Balsara factor",

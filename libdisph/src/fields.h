@@ -20,7 +20,8 @@
  *   need   when the array exists: ALWAYS (allocated with the particles), or
  *          only while the configuration uses it: WEIGHT (a scheme with an
  *          evolved weight, gdisph and disph_eos), SWITCH (a viscosity
- *          switch), CULLEN (the Cullen & Dehnen switch).  Such an array is
+ *          switch), CULLEN (the Cullen & Dehnen switch), DIVCURL (div v and
+ *          curl v: the Balsara factor in 2D / 3D, or a switch).  Such an array is
  *          NULL until needed (disph_fields_ensure at every compute call, or
  *          a write that allocates it: set_field, ghost unpack), and a NULL
  *          array reads as `fill` everywhere (get_field, checkpoints, ghost
@@ -50,8 +51,8 @@
   X(vsig, 1, DISPH_FIELD_VSIG, "vsig", FORCE, NOSET, ALWAYS, 0.0)         \
   X(dt, 1, DISPH_FIELD_DT, "dt", FORCE, NOSET, ALWAYS, 0.0)               \
   X(balsara, 1, DISPH_FIELD_BALSARA, "balsara", DENS, FINITE, ALWAYS, 0.0) \
-  X(divv, 1, DISPH_FIELD_DIVV, "divv", DENS, NOSET, ALWAYS, 0.0)          \
-  X(curlv, 1, DISPH_FIELD_CURLV, "curlv", DENS, NOSET, ALWAYS, 0.0)       \
+  X(divv, 1, DISPH_FIELD_DIVV, "divv", DENS, NOSET, DIVCURL, 0.0)          \
+  X(curlv, 1, DISPH_FIELD_CURLV, "curlv", DENS, NOSET, DIVCURL, 0.0)       \
   X(Z, 1, DISPH_FIELD_Z, "z", STATE, POSITIVE, WEIGHT, 0.0)               \
   X(G, 1, DISPH_FIELD_GRADH_G, "gradh_g", DENS, FINITE, ALWAYS, 0.0)      \
   X(alpha, 1, DISPH_FIELD_ALPHA, "alpha", STATE, FINITE, SWITCH, 0.0)
@@ -75,7 +76,7 @@
   X(mat, DISPH_FIELD_MATERIAL, "material", STATE)
 
 /* the `need` column */
-enum { DISPH_NEED_ALWAYS = 0, DISPH_NEED_WEIGHT, DISPH_NEED_SWITCH, DISPH_NEED_CULLEN };
+enum { DISPH_NEED_ALWAYS = 0, DISPH_NEED_WEIGHT, DISPH_NEED_SWITCH, DISPH_NEED_CULLEN, DISPH_NEED_DIVCURL };
 
 /* Counts, checked against DISPH_NFIELD in context.c. */
 #define DISPH_COUNT_I(m, id, name, kind) +1

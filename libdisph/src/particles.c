@@ -96,6 +96,9 @@ static int needed(const disph_ctx *ctx, int need) {
   case DISPH_NEED_WEIGHT: return sch && (sch->kick_weight || sch->eos_derivs);
   case DISPH_NEED_SWITCH: return sw != DISPH_AV_SWITCH_NONE;
   case DISPH_NEED_CULLEN: return sw == DISPH_AV_SWITCH_CULLEN;
+  case DISPH_NEED_DIVCURL: /* the density pass's divcurl */
+    return sw != DISPH_AV_SWITCH_NONE ||
+           (disph_ctx_ipar(ctx, DISPH_PARAM_AV_BALSARA) && disph_ctx_ipar(ctx, DISPH_PARAM_DIM) >= 2);
   default: return 1;
   }
 }

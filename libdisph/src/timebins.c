@@ -238,7 +238,7 @@ int disph_step_individual(disph_ctx *ctx, double dt_max, double *dt_taken) {
     }
     if (na == 0) continue;
     for (size_t k = 0; k < n; k++) {
-      s.dv0[k] = ctx->divv[k];
+      s.dv0[k] = ctx->divv ? ctx->divv[k] : 0.0;
       s.dtk[k] = (double)s.L[ctx->order[k]] * tick;
     }
     if ((rc = disph_density_run(ctx, 0))) break; /* h: from bk on failure */

@@ -1,13 +1,14 @@
 /* test_fields.c -- the optional per-particle arrays (fields.h: Z, alpha and
- * the internal arrays of an evolved weight or of the Cullen & Dehnen switch
- * exist only while the configuration uses them).  Whether an array exists
+ * the internal arrays of an evolved weight or of the Cullen & Dehnen switch,
+ * div v and curl v exist only while the configuration uses them).  Whether an array exists
  * must never show:
  *  - a context set up as DISPH and switched to GDISPH with the Cullen &
- *    Dehnen switch (or to the Morris & Monaghan switch) before stepping runs
- *    bit for bit like one set up that way;
+ *    Dehnen switch (or to the Morris & Monaghan switch), or given the
+ *    Balsara factor, before stepping runs bit for bit like one set up that way;
  *  - fields the configuration does not compute read as a context holding
  *    them would give them: alpha and z of a DISPH context without a switch
- *    (alpha zeros; z refused), and set_field of them works;
+ *    (alpha zeros; z refused), div v and curl v without Balsara or a switch
+ *    (zeros), and set_field of them works;
  *  - checkpoints and STATE ghost records round-trip byte for byte through a
  *    context that lacks the arrays, and a context loaded from them continues
  *    bit for bit. */
@@ -21,7 +22,7 @@
 
 enum { SIDE = 12, N = SIDE * SIDE };
 
-static disph_ctx *setup(int scheme, int sw) {
+static disph_ctx *setup_b(int scheme, int sw, int balsara) {
   static double pos[3 * N], vel[3 * N], m[N], u[N], h[N];
   for (int i = 0; i < N; i++) {
     const int a = i % SIDE, b = i / SIDE;
@@ -41,10 +42,13 @@ static disph_ctx *setup(int scheme, int sw) {
   disph_ctx_set_param(c, DISPH_PARAM_PERIODIC_Y, 1);
   disph_ctx_set_param(c, DISPH_PARAM_GRADH, 1);
   disph_ctx_set_param(c, DISPH_PARAM_AV_SWITCH, sw);
+  disph_ctx_set_param(c, DISPH_PARAM_AV_BALSARA, balsara);
   CHECK(disph_set_particles(c, N, pos, vel, m, u, h) == DISPH_OK, "set_particles: %s",
         disph_ctx_last_error(c));
   return c;
 }
+
+static disph_ctx *setup(int scheme, int sw) { return setup_b(scheme, sw, 0); }
 
 static int same_field(disph_ctx *a, disph_ctx *b, int f) {
   const size_t m = (size_t)N * (size_t)disph_field_components(f);
@@ -83,6 +87,29 @@ static void switched(int scheme, int sw) {
   snprintf(what, sizeof what, "switched to %s, switch %d", disph_scheme_name(scheme), sw);
   same_all(a, b, what);
   /* and back: the arrays stay, the DISPH run is again a DISPH run's */
+  disph_ctx_free(a), disph_ctx_free(b);
+}
+
+/* without the Balsara factor, then with it (div v, curl v appear) */
+static void switched_balsara(void) {
+  disph_ctx *a = setup_b(DISPH_SCHEME_SSPH, DISPH_AV_SWITCH_NONE, 0);
+  CHECK(steps(a, 1) == DISPH_OK, "step: %s", disph_ctx_last_error(a));
+  double x[N];
+  int zeros = 1;
+  CHECK(disph_get_field(a, DISPH_FIELD_DIVV, N, x) == DISPH_OK, "divv: %s", disph_ctx_last_error(a));
+  for (int i = 0; i < N; i++) zeros &= x[i] == 0.0 && !signbit(x[i]);
+  CHECK(disph_get_field(a, DISPH_FIELD_CURLV, N, x) == DISPH_OK, "curlv: %s", disph_ctx_last_error(a));
+  for (int i = 0; i < N; i++) zeros &= x[i] == 0.0 && !signbit(x[i]);
+  CHECK(zeros, "div v, curl v without Balsara or a switch read as zeros");
+  disph_ctx_free(a);
+  a = setup_b(DISPH_SCHEME_SSPH, DISPH_AV_SWITCH_NONE, 0);
+  disph_ctx_set_param(a, DISPH_PARAM_AV_BALSARA, 1);
+  disph_ctx *b = setup_b(DISPH_SCHEME_SSPH, DISPH_AV_SWITCH_NONE, 1);
+  CHECK(steps(a, 3) == DISPH_OK && steps(b, 3) == DISPH_OK, "steps: %s / %s",
+        disph_ctx_last_error(a), disph_ctx_last_error(b));
+  same_all(a, b, "Balsara switched on");
+  CHECK(same_field(a, b, DISPH_FIELD_CURLV) && same_field(a, b, DISPH_FIELD_BALSARA),
+        "curl v and the Balsara factor agree");
   disph_ctx_free(a), disph_ctx_free(b);
 }
 
@@ -161,6 +188,7 @@ int main(void) {
   switched(DISPH_SCHEME_GDISPH, DISPH_AV_SWITCH_CULLEN);
   switched(DISPH_SCHEME_DISPH_EOS, DISPH_AV_SWITCH_MORRIS);
   switched(DISPH_SCHEME_DISPH, DISPH_AV_SWITCH_CULLEN);
+  switched_balsara();
   reads();
   roundtrip();
   return TEST_SUMMARY("test_fields");

@@ -30,14 +30,15 @@ static int check_ready(disph_ctx *ctx) {
     if (rc) return rc;
     ctx->have_density = ctx->have_forces = 0;
   }
-  return DISPH_OK;
+  /* the optional arrays (fields.h) that the parameters now call for */
+  return disph_fields_ensure(ctx);
 }
 
 DISPH_API int disph_compute_density(disph_ctx *ctx) {
   int rc = check_ready(ctx);
   if (rc) return rc;
   const double t0 = disph_wall_seconds();
-  rc = disph_density_run(ctx);
+  rc = disph_density_run(ctx, 1);
   ctx->lib_seconds += disph_wall_seconds() - t0;
   if (rc) return rc;
   ctx->have_density = 1;
@@ -115,7 +116,7 @@ DISPH_API int disph_step(disph_ctx *ctx, double dt_max, double *dt_taken) {
                             "DISPH_TIMESTEPS_GLOBAL");
   const double t0 = disph_wall_seconds();
   if (!ctx->have_forces && !ctx->xfn) {
-    if (!ctx->have_density && (rc = disph_density_run(ctx))) goto out;
+    if (!ctx->have_density && (rc = disph_density_run(ctx, 1))) goto out;
     ctx->have_density = 1;
     if ((rc = disph_forces_run(ctx))) goto out;
     ctx->have_forces = 1;
@@ -123,7 +124,7 @@ DISPH_API int disph_step(disph_ctx *ctx, double dt_max, double *dt_taken) {
     if (!ctx->have_density) {
       rc = disph_exchange(ctx, DISPH_EXCHANGE_DENSITY, DISPH_OK, NULL);
       if (!rc) rc = disph_cells_build(ctx);
-      if (!rc) rc = disph_density_run(ctx);
+      if (!rc) rc = disph_density_run(ctx, 1);
       ctx->have_density = !rc;
     }
     rc = disph_exchange(ctx, DISPH_EXCHANGE_FORCE, rc, NULL);
@@ -139,7 +140,8 @@ DISPH_API int disph_step(disph_ctx *ctx, double dt_max, double *dt_taken) {
   const double ufl = ctx->param[DISPH_PARAM_U_FLOOR];
   const disph_scheme_def *sch = disph_scheme_get(disph_ctx_ipar(ctx, DISPH_PARAM_SCHEME));
   const int gd = sch->kick_weight != NULL; /* the scheme evolves its weight Z */
-  enum { NB = 9, NV = 5 }; /* backup: pos, vel, u, h, Z; half step: v, u, Z */
+  /* backup: pos, vel, u, h (and Z); half step: v, u (and Z) */
+  const size_t NB = gd ? 9 : 8, NV = gd ? 5 : 4;
   double dt = dt_max;
   size_t kmin = n; /* the particle that sets dt, and by which criterion */
   int why = 0;
@@ -234,7 +236,7 @@ DISPH_API int disph_step(disph_ctx *ctx, double dt_max, double *dt_taken) {
     for (int d = 0; d < 3; d++) bk[NB * i + d] = ctx->pos[3 * k + d], bk[NB * i + 3 + d] = ctx->vel[3 * k + d];
     bk[NB * i + 6] = ctx->u[k];
     bk[NB * i + 7] = ctx->h[k];
-    bk[NB * i + 8] = gd ? ctx->Z[k] : 0.0;
+    if (gd) bk[NB * i + 8] = ctx->Z[k];
     if (sw) dv0[i] = ctx->divv[k], al0[i] = ctx->alpha[k];
   }
   long clips = ctx->u_clips;
@@ -283,7 +285,7 @@ DISPH_API int disph_step(disph_ctx *ctx, double dt_max, double *dt_taken) {
                           ctx->order[kdrift], "xyz"[ddrift], vdrift, dt);
   rc = disph_exchange(ctx, DISPH_EXCHANGE_DENSITY, rc, NULL); /* the ghosts' drifted state */
   if (!rc) rc = disph_cells_build(ctx);
-  if (!rc) rc = disph_density_run(ctx);
+  if (!rc) rc = disph_density_run(ctx, 0); /* a failure restores h from bk */
   if (!rc && sw) { /* alpha over the step, from the new div v (sorted order again) */
     for (size_t k = 0; k < n; k++) bk[NB * n + k] = dv0[ctx->order[k]];
     disph_av_switch_update(ctx, dt, bk + NB * n);

@@ -328,13 +328,16 @@ static int cells_build(disph_ctx *ctx) {
   /* Apply the permutation (perm maps new -> old internal index) to the
    * particle state.  Results follow the particles only if some of them will
    * survive the next pass (an active subset or caller-set ghost values);
-   * otherwise every result is recomputed and is not worth moving.  Every new
-   * array is allocated first, so that running out of memory leaves the state
-   * as it was; then one parallel loop gathers them all. */
+   * otherwise every result is recomputed and is not worth moving.  Each array
+   * is gathered into one scratch buffer (room for the widest, 3 doubles a
+   * particle) and copied back, one array at a time: the re-sort holds one
+   * array's worth of extra memory, not a second copy of the state.  The
+   * scratch (and the per-axis copies) are allocated before anything moves,
+   * so that running out of memory leaves the state as it was. */
   const int keep = ctx->nactive > 0;
   /* every double array of the field table (fields.h): state always,
    * results only when kept */
-#define LIST_D(m, nc, id, name, kind, check) {&ctx->m, nc, KIND_##kind == KIND_STATE},
+#define LIST_D(m, nc, id, name, kind, check, need, fill) {&ctx->m, nc, KIND_##kind == KIND_STATE},
   enum { KIND_STATE = 1, KIND_DENS = 2, KIND_FORCE = 3 };
   const struct {
     double **a;
@@ -348,63 +351,103 @@ static int cells_build(disph_ctx *ctx) {
 #undef LIST_I
   };
   enum { NI = sizeof iarr / sizeof iarr[0] };
-  double *src[NA], *dst[NA], *pa[3] = {ctx->px, ctx->py, ctx->pz};
-  int32_t *isrc[NI], *idst[NI];
+  /* the scratch (3 doubles a particle) holds order, the int arrays and the
+   * active marks (a division by zero here fails the build) */
+  enum { SCRATCH_FITS = 1 / ((NI + 1) * 4 + 1 <= 3 * 8) };
+  double *pa[3] = {ctx->px, ctx->py, ctx->pz};
   int fail = 0, newpa[3] = {0, 0, 0};
-  for (int i = 0; i < NA; i++) {
-    src[i] = *arr[i].a;
-    dst[i] = src[i] && (keep || arr[i].state) ? disph_malloc((size_t)arr[i].nc * n * sizeof(double))
-                                              : NULL;
-    fail |= src[i] && (keep || arr[i].state) && !dst[i];
-  }
-  for (int i = 0; i < NI; i++) {
-    isrc[i] = *iarr[i];
-    idst[i] = disph_malloc(n * sizeof(int32_t));
-    fail |= !idst[i];
-  }
   for (int d = 0; d < 3; d++)
     if (!pa[d]) {
       pa[d] = disph_malloc(n * sizeof(double));
       newpa[d] = 1;
       fail |= !pa[d];
     }
-  int *order = disph_malloc(n * sizeof *order);
-  unsigned char *ac = disph_malloc(n);
-  fail |= !order || !ac;
+  double *scr = disph_malloc(3 * n * sizeof *scr);
+  fail |= !scr;
   if (fail) {
-    for (int i = 0; i < NA; i++) free(dst[i]);
-    for (int i = 0; i < NI; i++) free(idst[i]);
     for (int d = 0; d < 3; d++)
       if (newpa[d]) free(pa[d]);
-    free(order), free(ac), free(key), free(perm);
+    free(scr), free(key), free(perm);
     return disph_ctx_seterr(ctx, DISPH_ERR_NOMEM, "out of memory sorting particles (n = %zu)", n);
   }
   {
-    const int *o0 = ctx->order;
-    const unsigned char *a0 = ctx->active;
-    const double *p0 = ctx->pos;
-    int *rank = ctx->rank;
+    const int *restrict pm = perm;
+    /* the int arrays (order, and rank from it; flags, material) and the
+     * active marks: gathered into the scratch, then copied back */
+    {
+      int32_t *restrict io = (int32_t *)scr; /* order, then the int arrays: n each */
+      unsigned char *restrict ac = (unsigned char *)(io + (size_t)(NI + 1) * n);
+      const int *restrict o0 = ctx->order;
+      int *restrict rank = ctx->rank;
+      const unsigned char *restrict a0 = ctx->active;
+      int32_t *isrc[NI];
+      for (int i = 0; i < NI; i++) isrc[i] = *iarr[i];
+#pragma omp parallel num_threads(nt)
+      {
+#pragma omp for schedule(static)
+        for (size_t k = 0; k < n; k++) {
+          const size_t q = (size_t)pm[k];
+          const int ci = o0[q];
+          io[k] = ci;
+          rank[ci] = (int)k;
+          for (int i = 0; i < NI; i++) io[(size_t)(i + 1) * n + k] = isrc[i][q];
+          ac[k] = a0[q];
+        }
+#pragma omp for schedule(static)
+        for (size_t k = 0; k < n; k++) {
+          ctx->order[k] = io[k];
+          for (int i = 0; i < NI; i++) isrc[i][k] = io[(size_t)(i + 1) * n + k];
+          ctx->active[k] = ac[k];
+        }
+      }
+    }
+    const double *restrict p0 = ctx->pos;
     double *restrict x = pa[0], *restrict y = pa[1], *restrict z = pa[2];
 #pragma omp parallel for num_threads(nt) schedule(static)
     for (size_t k = 0; k < n; k++) {
-      const size_t q = (size_t)perm[k];
-      order[k] = o0[q];
-      rank[o0[q]] = (int)k;
-      ac[k] = a0[q];
+      const size_t q = (size_t)pm[k];
       x[k] = p0[3 * q], y[k] = p0[3 * q + 1], z[k] = p0[3 * q + 2];
-      for (int i = 0; i < NI; i++) idst[i][k] = isrc[i][q];
-      for (int i = 0; i < NA; i++) {
-        if (!dst[i]) continue;
-        const int nc = arr[i].nc;
-        for (int c = 0; c < nc; c++) dst[i][nc * k + c] = src[i][nc * q + c];
+    }
+    /* the double arrays that move, in groups of at most 3 components (one
+     * 3-vector, or up to three scalars), each gathered into its part of the
+     * scratch and then copied back */
+    int i = 0;
+    while (i < NA) {
+      double *ga[3];
+      int gc[3], ng = 0, width = 0;
+      for (; i < NA; i++) {
+        double *a = *arr[i].a;
+        if (!a || !(keep || arr[i].state)) continue;
+        if (width + arr[i].nc > 3) break;
+        ga[ng] = a, gc[ng] = arr[i].nc, ng++;
+        width += arr[i].nc;
+      }
+      if (ng == 0) continue;
+#pragma omp parallel num_threads(nt)
+      {
+#pragma omp for schedule(static)
+        for (size_t k = 0; k < n; k++) {
+          const size_t q = (size_t)pm[k];
+          double *restrict seg = scr;
+          for (int g = 0; g < ng; g++) {
+            const size_t nc = (size_t)gc[g];
+            for (size_t c = 0; c < nc; c++) seg[nc * k + c] = ga[g][nc * q + c];
+            seg += nc * n;
+          }
+        }
+#pragma omp for schedule(static)
+        for (size_t k = 0; k < n; k++) {
+          const double *restrict seg = scr;
+          for (int g = 0; g < ng; g++) {
+            const size_t nc = (size_t)gc[g];
+            for (size_t c = 0; c < nc; c++) ga[g][nc * k + c] = seg[nc * k + c];
+            seg += nc * n;
+          }
+        }
       }
     }
   }
-  for (int i = 0; i < NA; i++)
-    if (dst[i]) free(src[i]), *arr[i].a = dst[i];
-  for (int i = 0; i < NI; i++) free(isrc[i]), *iarr[i] = idst[i];
-  free(ctx->order), free(ctx->active);
-  ctx->order = order, ctx->active = ac;
+  free(scr);
   ctx->px = pa[0], ctx->py = pa[1], ctx->pz = pa[2];
   if (!keep) ctx->have_density = ctx->have_forces = 0;
   int rc;

@@ -98,7 +98,7 @@ struct disph_ctx {
    * flags), density-pass results (S = the smoothed sum rho, q or y; rho, P,
    * cs, f, G = the pair grad-h term of a number-density h, ...), force-pass
    * results (acc, dudt, vsig, dt, dlnz = d ln dV/dt for the weight update) */
-#define DISPH_DECL_D(m, nc, id, name, kind, check) double *m;
+#define DISPH_DECL_D(m, nc, id, name, kind, check, need, fill) double *m;
 #define DISPH_DECL_I(m, id, name, kind) int32_t *m;
   DISPH_DOUBLE_ARRAYS(DISPH_DECL_D)
   DISPH_INT_ARRAYS(DISPH_DECL_I)
@@ -328,7 +328,8 @@ static inline void disph_dist2_run(const disph_ctx *ctx, int start, int count, d
 
 /* density.c, forces.c */
 struct disph_scheme_def;
-int disph_density_run(disph_ctx *ctx);
+/* restore_h: a failed pass restores h (0: the caller restores it itself) */
+int disph_density_run(disph_ctx *ctx, int restore_h);
 /* One density pass with the given formulation (a scheme's prepare hook may
  * run another formulation's pass, e.g. GDISPH's start from the SSPH volume). */
 int disph_density_pass(disph_ctx *ctx, const struct disph_scheme_def *sch);
@@ -407,7 +408,18 @@ size_t disph_first_bad(const disph_ctx *ctx,
                                   size_t k),
                        const void *user, const double *aux);
 
-/* particles.c: the array behind a public double field id, or NULL */
+/* particles.c: the array behind a public double field id, or NULL (another
+ * id, or an optional array of fields.h not allocated: it reads as its fill
+ * value); the member holding it */
 double *disph_field_ptr(const disph_ctx *ctx, int field);
+double **disph_field_slot(disph_ctx *ctx, int field);
+/* Allocate the optional arrays of fields.h that the configuration of ctx
+ * uses and are not yet allocated (each holding its fill value); DISPH_OK or
+ * DISPH_ERR_NOMEM (with the message).  Every compute call starts with it. */
+int disph_fields_ensure(disph_ctx *ctx);
+/* Allocate the array at *a (&ctx->member of a row of fields.h) if it is
+ * NULL, holding its fill value (a write to an optional array first calls
+ * this); DISPH_OK or DISPH_ERR_NOMEM. */
+int disph_array_alloc(disph_ctx *ctx, double **a);
 
 #endif

@@ -223,13 +223,16 @@ DISPH_API int disph_step(disph_ctx *ctx, double dt_max, double *dt_taken) {
   const int sw = disph_ctx_ipar(ctx, DISPH_PARAM_AV_SWITCH) != DISPH_AV_SWITCH_NONE;
   /* with a viscosity switch also alpha and div v (caller order), and room
    * for div v in sorted order */
-  double *bk = disph_malloc((NB + (sw ? 1 : 0)) * n * sizeof *bk), *vh = disph_malloc(NV * n * sizeof *vh);
-  double *dv0 = sw ? disph_malloc(2 * n * sizeof *dv0) : NULL, *al0 = dv0 ? dv0 + n : NULL;
-  if (!bk || !vh || (sw && !dv0)) {
-    free(bk), free(vh), free(dv0), free(cr);
+  /* in the context's step buffer (kept between steps): bk, vh, dv0, al0 */
+  const size_t nbk = NB + (sw ? 1 : 0);
+  double *bk = disph_ws_take(ctx, DISPH_WS_STEP, (nbk + NV + (sw ? 2 : 0)) * n * sizeof *bk);
+  if (!bk) {
+    free(cr);
     rc = disph_ctx_seterr(ctx, DISPH_ERR_NOMEM, "out of memory in disph_step");
     goto out;
   }
+  double *vh = bk + nbk * n;
+  double *dv0 = sw ? vh + NV * n : NULL, *al0 = dv0 ? dv0 + n : NULL;
 #pragma omp parallel for num_threads(nt) schedule(static)
   for (size_t k = 0; k < n; k++) {
     const size_t i = (size_t)ctx->order[k];
@@ -368,7 +371,6 @@ DISPH_API int disph_step(disph_ctx *ctx, double dt_max, double *dt_taken) {
     if (dt_taken) *dt_taken = dt;
     ctx->have_density = ctx->have_forces = 1;
   }
-  free(bk), free(vh), free(dv0);
 out:
   ctx->lib_seconds += disph_wall_seconds() - t0;
   if (!rc) disph_ctx_clear_error(ctx);

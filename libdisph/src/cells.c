@@ -125,14 +125,9 @@ static void make_keys(const disph_ctx *ctx, const keyspec *ks, uint64_t *key, in
  * remaining bits on its own, in cache.  The result is the unique stable
  * order, whatever the thread count. */
 static int sorted_keys(const disph_ctx *ctx, const keyspec *ks, uint64_t *key, int *idx,
-                       size_t n, int bits, int nt) {
-  uint64_t *k2 = disph_malloc(n * sizeof *k2);
-  int *i2 = disph_malloc(n * sizeof *i2);
+                       uint64_t *k2, int *i2, size_t n, int bits, int nt) {
   size_t *count = disph_malloc(((size_t)nt * 256 + 257) * sizeof *count);
-  if (!k2 || !i2 || !count) {
-    free(k2), free(i2), free(count);
-    return -1;
-  }
+  if (!count) return -1;
   if (n < 4096 || bits <= 8) {
     make_keys(ctx, ks, key, idx, 0, n);
     lsd_sort(key, idx, k2, i2, n, bits);
@@ -177,7 +172,7 @@ static int sorted_keys(const disph_ctx *ctx, const keyspec *ks, uint64_t *key, i
       }
     }
   }
-  free(k2), free(i2), free(count);
+  free(count);
   return 0;
 }
 
@@ -317,14 +312,16 @@ static int cells_build(disph_ctx *ctx) {
       ks.scale[d] = (double)(1u << KEY_BITS) / (0.5 * b - 0.5 * a);
     }
   }
-  uint64_t *key = disph_malloc(n * sizeof *key);
-  int *perm = disph_malloc(n * sizeof *perm);
+  /* in the context's pass buffer (kept between calls): the keys, the
+   * permutation, and 3 doubles a particle that first hold the sort's second
+   * key and index arrays, then the re-sort's scratch (below) */
+  uint64_t *key = disph_ws_take(ctx, DISPH_WS_PASS, 5 * n * sizeof(double));
+  if (!key) return disph_ctx_seterr(ctx, DISPH_ERR_NOMEM, "out of memory sorting particles (n = %zu)", n);
+  int *perm = (int *)(key + n);
+  double *scr = (double *)(key + 2 * n);
   const int bits = KEY_BITS * dim;
-  if (!key || !perm || sorted_keys(ctx, &ks, key, perm, n, bits, nt)) {
-    free(key);
-    free(perm);
+  if (sorted_keys(ctx, &ks, key, perm, (uint64_t *)scr, (int *)(scr + n), n, bits, nt))
     return disph_ctx_seterr(ctx, DISPH_ERR_NOMEM, "out of memory sorting particles (n = %zu)", n);
-  }
   /* Apply the permutation (perm maps new -> old internal index) to the
    * particle state.  Results follow the particles only if some of them will
    * survive the next pass (an active subset or caller-set ghost values);
@@ -362,12 +359,9 @@ static int cells_build(disph_ctx *ctx) {
       newpa[d] = 1;
       fail |= !pa[d];
     }
-  double *scr = disph_malloc(3 * n * sizeof *scr);
-  fail |= !scr;
   if (fail) {
     for (int d = 0; d < 3; d++)
       if (newpa[d]) free(pa[d]);
-    free(scr), free(key), free(perm);
     return disph_ctx_seterr(ctx, DISPH_ERR_NOMEM, "out of memory sorting particles (n = %zu)", n);
   }
   {
@@ -447,16 +441,13 @@ static int cells_build(disph_ctx *ctx) {
       }
     }
   }
-  free(scr);
   ctx->px = pa[0], ctx->py = pa[1], ctx->pz = pa[2];
   if (!keep) ctx->have_density = ctx->have_forces = 0;
   int rc;
-  free(perm);
 
   disph_tree *t = &ctx->tree;
   t->ncells = 0;
   rc = build(t, key, 0, (int)n, bits - 1) < 0 ? -1 : 0;
-  free(key);
   if (rc == 0) {
     free(t->groups);
     t->groups = disph_malloc((size_t)t->ncells * sizeof *t->groups);

@@ -126,7 +126,17 @@ DISPH_API disph_ctx *disph_ctx_create(void) {
   return ctx;
 }
 
+void *disph_ws_take(disph_ctx *ctx, int slot, size_t bytes) {
+  if (bytes > ctx->ws_cap[slot] || !ctx->ws[slot]) {
+    free(ctx->ws[slot]);
+    ctx->ws[slot] = disph_malloc(bytes ? bytes : 1);
+    ctx->ws_cap[slot] = ctx->ws[slot] ? bytes : 0;
+  }
+  return ctx->ws[slot];
+}
+
 void disph_ctx_free_state(disph_ctx *ctx) {
+  for (int s = 0; s < 2; s++) free(ctx->ws[s]), ctx->ws[s] = NULL, ctx->ws_cap[s] = 0;
   void *arrays[] = {ctx->px, ctx->py, ctx->pz, ctx->order, ctx->rank, ctx->active};
   for (size_t i = 0; i < sizeof arrays / sizeof arrays[0]; i++) free(arrays[i]);
 #define FREE_D(m, nc, id, name, kind, check, need, fill) free(ctx->m);

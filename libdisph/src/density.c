@@ -625,13 +625,12 @@ int disph_density_pass(disph_ctx *ctx, const disph_scheme_def *sch) {
   const int hnum = p->hnum = disph_ctx_ipar(ctx, DISPH_PARAM_H_WEIGHT) == DISPH_H_WEIGHT_NUMBER;
   /* wts: weights of the h constraint; sw: of the smoothed sum S (the same
    * unless h comes from the number density). */
-  double *wts = disph_malloc(n * sizeof *wts);
-  double *sw = hnum ? disph_malloc(n * sizeof *sw) : wts;
-  if (!wts || !sw) {
-    if (sw != wts) free(sw);
-    free(wts);
-    return disph_ctx_seterr(ctx, DISPH_ERR_NOMEM, "out of memory in the density pass");
-  }
+  /* in the context's pass buffer (kept between passes), with sign(div v) m
+   * of the last pass for the Cullen & Dehnen switch */
+  const size_t nws = (hnum ? 2 : 1) + (p->cullen ? 1 : 0);
+  double *wts = disph_ws_take(ctx, DISPH_WS_PASS, nws * n * sizeof *wts);
+  if (!wts) return disph_ctx_seterr(ctx, DISPH_ERR_NOMEM, "out of memory in the density pass");
+  double *sw = hnum ? wts + n : wts;
   /* The outputs are written in place, an active particle's by the thread of
    * its leaf: the neighbour loop reads a particle's own h only (its leaf's
    * search radius, before the leaf runs), the neighbours' weights from wts
@@ -645,12 +644,7 @@ int disph_density_pass(disph_ctx *ctx, const disph_scheme_def *sch) {
   sch->weights(ctx, sw);
   double *sgnm = NULL;
   if (p->cullen) {
-    sgnm = disph_malloc(n * sizeof *sgnm);
-    if (!sgnm) {
-      if (sw != wts) free(sw);
-      free(wts);
-      return disph_ctx_seterr(ctx, DISPH_ERR_NOMEM, "out of memory in the density pass");
-    }
+    sgnm = wts + (nws - 1) * n;
     for (size_t k = 0; k < n; k++)
       sgnm[k] = ctx->divv[k] > 0 ? ctx->mass[k] : ctx->divv[k] < 0 ? -ctx->mass[k] : 0.0;
   }
@@ -676,9 +670,6 @@ int disph_density_pass(disph_ctx *ctx, const disph_scheme_def *sch) {
     p->bad_code = DISPH_ERR_NOMEM;
     snprintf(p->bad_msg, sizeof p->bad_msg, "out of memory in the density pass");
   }
-  if (sw != wts) free(sw);
-  free(wts);
-  free(sgnm);
   if (p->bad_code != DISPH_OK) return disph_ctx_seterr(ctx, p->bad_code, "%s", p->bad_msg);
   const int nt = DISPH_PAR_THREADS(ctx, n);
   (void)nt; /* unused without OpenMP */

@@ -111,6 +111,10 @@ struct disph_ctx {
   int dim;
 
   int have_density, have_forces; /* results valid for the current state */
+  /* work buffers kept between calls (disph_ws_take): a fresh multi-MB
+   * allocation per pass costs page faults, serialised in the kernel */
+  void *ws[2];
+  size_t ws_cap[2];
   int tree_stale; /* the cells do not match the positions (a rebuild ran out of memory):
                      the next compute call rebuilds them first */
   int alpha_set; /* alpha holds values (set, or started at AV_ALPHA) */
@@ -173,6 +177,14 @@ double disph_eos_prho(const disph_ctx *ctx, size_t k);
  * successful ones, and with persist all later ones; k = -1 = never, the
  * default). */
 void *disph_malloc(size_t size);
+/* context.c: the work buffer `slot` of ctx with room for at least `bytes`
+ * (its content undefined), or NULL when out of memory.  It stays with the
+ * context (freed with it), so a pass reuses the last one's pages.  Slots:
+ * DISPH_WS_STEP (disph_step's backup, held across its passes) and
+ * DISPH_WS_PASS (one pass at a time: the density or the force pass); a
+ * caller never holds a slot across a call that takes the same slot. */
+enum { DISPH_WS_STEP = 0, DISPH_WS_PASS = 1 };
+void *disph_ws_take(disph_ctx *ctx, int slot, size_t bytes);
 void *disph_calloc(size_t n, size_t size);
 void *disph_realloc(void *p, size_t size);
 void disph_test_alloc_fail_after(long k, int persist);

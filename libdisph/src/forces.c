@@ -290,13 +290,12 @@ int disph_forces_run(disph_ctx *ctx) {
    * E (a number-density h with grad-h) and alpha F (a viscosity switch) only
    * when used */
   const size_t nbuf = 7 + (gradhn ? 1 : 0) + (avsw ? 1 : 0);
-  double *buf = disph_malloc(nbuf * n * sizeof(double));
   const int ew = sch->end_forces != NULL; /* the scheme reads the hydrodynamic du/dt */
-  double *duh = ew ? disph_malloc(n * sizeof(double)) : NULL;
-  if (!buf || (ew && !duh)) {
-    free(buf), free(duh);
-    return disph_ctx_seterr(ctx, DISPH_ERR_NOMEM, "out of memory in the force pass");
-  }
+  /* in the context's pass buffer (kept between passes): the coefficients,
+   * then the hydrodynamic du/dt */
+  double *buf = disph_ws_take(ctx, DISPH_WS_PASS, (nbuf + (ew ? 1 : 0)) * n * sizeof(double));
+  if (!buf) return disph_ctx_seterr(ctx, DISPH_ERR_NOMEM, "out of memory in the force pass");
+  double *duh = ew ? buf + nbuf * n : NULL;
   /* The outputs are written in place (an active particle's by the thread of
    * its leaf; the pair loop reads none of them): from here until the pass
    * succeeds they are not valid, and a failed pass leaves them invalid
@@ -350,16 +349,11 @@ int disph_forces_run(disph_ctx *ctx) {
   lp.leaf = force_leaf;
   lp.fini = force_fini;
   const int nomem = disph_ngb_run(ctx, &lp);
-  free(buf);
-  if (nomem) {
-    free(duh);
-    return disph_ctx_seterr(ctx, DISPH_ERR_NOMEM, "out of memory in the force pass");
-  }
+  if (nomem) return disph_ctx_seterr(ctx, DISPH_ERR_NOMEM, "out of memory in the force pass");
   if (ew) {
 #pragma omp parallel for num_threads(nt) schedule(static)
     for (size_t k = 0; k < n; k++)
       if (ctx->active[k]) sch->end_forces(ctx, k, duh[k]);
-    free(duh);
   }
   /* never OK with a non-finite output: the first such particle is named */
   const size_t kbad = disph_first_bad(ctx, force_bad, &o, dt);

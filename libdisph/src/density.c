@@ -267,26 +267,21 @@ __attribute__((target("avx512f"))) static void sums_wide(scratch *s, int type, i
 }
 #endif
 
-static void sums(scratch *s, int type, int dim, double h, double *X, double *Y, int *cnt) {
+/* sums (TWO = 0) or sums2 (TWO = 1): eight wide where the CPU allows */
+static void sums_any(scratch *s, int type, int dim, double h, double *X, double *Y, int *cnt,
+                     double *X2, double *Y2, int TWO) {
 #ifdef DISPH_WIDE_SUMS
   if (disph_wide_sums) {
-    sums_wide(s, type, dim, h, X, Y, cnt, NULL, NULL, 0);
+    if (TWO) sums_wide(s, type, dim, h, X, Y, cnt, X2, Y2, 1);
+    else sums_wide(s, type, dim, h, X, Y, cnt, NULL, NULL, 0);
     return;
   }
 #endif
-  sums_impl(s, type, dim, h, X, Y, cnt, NULL, NULL, 0);
+  if (TWO) sums_impl(s, type, dim, h, X, Y, cnt, X2, Y2, 1);
+  else sums_impl(s, type, dim, h, X, Y, cnt, NULL, NULL, 0);
 }
-
-static void sums2(scratch *s, int type, int dim, double h, double *X, double *Y, int *cnt,
-                  double *X2, double *Y2) {
-#ifdef DISPH_WIDE_SUMS
-  if (disph_wide_sums) {
-    sums_wide(s, type, dim, h, X, Y, cnt, X2, Y2, 1);
-    return;
-  }
-#endif
-  sums_impl(s, type, dim, h, X, Y, cnt, X2, Y2, 1);
-}
+#define sums(s, type, dim, h, X, Y, cnt) sums_any(s, type, dim, h, X, Y, cnt, NULL, NULL, 0)
+#define sums2(s, type, dim, h, X, Y, cnt, X2, Y2) sums_any(s, type, dim, h, X, Y, cnt, X2, Y2, 1)
 
 /* Velocity divergence and curl sums of particle k from the list and the w'(s)
  * of its last sums (zero for s >= 1 and for the padding; the self term,
@@ -691,6 +686,14 @@ int disph_density_pass(disph_ctx *ctx, const disph_scheme_def *sch) {
     }
   }
   ctx->h_iter_max = p->itmax_all;
+  if (!p->divcurl && (ctx->divv || ctx->curlv)) {
+    /* div v and curl v of an earlier configuration (Balsara or a switch
+     * since turned off): no longer computed, and not moved by the re-sort,
+     * so they would belong to other particles; released, they read as zeros
+     * like arrays never computed (fields.h) */
+    free(ctx->divv), free(ctx->curlv);
+    ctx->divv = ctx->curlv = NULL;
+  }
   disph_cells_refresh_h(ctx);
   /* never OK with a non-finite output: every field the pass writes (curl v,
    * f, G and the Balsara factor too: tests/fuzz found curl v = inf with

@@ -110,7 +110,19 @@ static void switched_balsara(void) {
   same_all(a, b, "Balsara switched on");
   CHECK(same_field(a, b, DISPH_FIELD_CURLV) && same_field(a, b, DISPH_FIELD_BALSARA),
         "curl v and the Balsara factor agree");
-  disph_ctx_free(a), disph_ctx_free(b);
+  disph_ctx_free(b);
+  /* and off again: div v and curl v are no longer computed and read as
+   * zeros, not as the last values computed (which the re-sort does not even
+   * keep with their particles) */
+  disph_ctx_set_param(a, DISPH_PARAM_AV_BALSARA, 0);
+  CHECK(steps(a, 2) == DISPH_OK, "steps: %s", disph_ctx_last_error(a));
+  zeros = 1;
+  CHECK(disph_get_field(a, DISPH_FIELD_DIVV, N, x) == DISPH_OK, "divv: %s", disph_ctx_last_error(a));
+  for (int i = 0; i < N; i++) zeros &= x[i] == 0.0 && !signbit(x[i]);
+  CHECK(disph_get_field(a, DISPH_FIELD_CURLV, N, x) == DISPH_OK, "curlv: %s", disph_ctx_last_error(a));
+  for (int i = 0; i < N; i++) zeros &= x[i] == 0.0 && !signbit(x[i]);
+  CHECK(zeros, "div v, curl v after Balsara is switched off read as zeros");
+  disph_ctx_free(a);
 }
 
 static void reads(void) {

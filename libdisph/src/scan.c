@@ -93,6 +93,29 @@ static uint64_t scan_box_c(const double *restrict bx, const double *restrict by,
 #define DISPH_X86_DISPATCH 1
 #include <immintrin.h>
 
+/* the squared distances of the four candidates at bx, by, bz */
+__attribute__((target("avx2"))) static inline __m256d dist2_avx2(const double *bx,
+                                                                 const double *by,
+                                                                 const double *bz, __m256d X,
+                                                                 __m256d Y, __m256d Z) {
+  const __m256d dx = _mm256_sub_pd(_mm256_loadu_pd(bx), X);
+  const __m256d dy = _mm256_sub_pd(_mm256_loadu_pd(by), Y);
+  const __m256d dz = _mm256_sub_pd(_mm256_loadu_pd(bz), Z);
+  return _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)),
+                       _mm256_mul_pd(dz, dz));
+}
+
+/* the squared distances of the (up to) eight candidates ld selects */
+__attribute__((target("avx512f"))) static inline __m512d dist2_avx512(
+    const double *bx, const double *by, const double *bz, __mmask8 ld, __m512d X, __m512d Y,
+    __m512d Z) {
+  const __m512d dx = _mm512_sub_pd(_mm512_maskz_loadu_pd(ld, bx), X);
+  const __m512d dy = _mm512_sub_pd(_mm512_maskz_loadu_pd(ld, by), Y);
+  const __m512d dz = _mm512_sub_pd(_mm512_maskz_loadu_pd(ld, bz), Z);
+  return _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy)),
+                       _mm512_mul_pd(dz, dz));
+}
+
 __attribute__((target("avx2"))) static uint64_t scan_r_avx2(
     const double *restrict bx, const double *restrict by, const double *restrict bz, int cnt,
     double x0, double y0, double z0, double R2, double *restrict d2) {
@@ -101,20 +124,12 @@ __attribute__((target("avx2"))) static uint64_t scan_r_avx2(
   uint64_t word = 0;
   int m = 0;
   for (; m + 4 <= cnt; m += 4) {
-    const __m256d dx = _mm256_sub_pd(_mm256_loadu_pd(bx + m), X);
-    const __m256d dy = _mm256_sub_pd(_mm256_loadu_pd(by + m), Y);
-    const __m256d dz = _mm256_sub_pd(_mm256_loadu_pd(bz + m), Z);
-    const __m256d q = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)),
-                                    _mm256_mul_pd(dz, dz));
+    const __m256d q = dist2_avx2(bx + m, by + m, bz + m, X, Y, Z);
     _mm256_storeu_pd(d2 + m, q);
     word |= (uint64_t)(unsigned)_mm256_movemask_pd(_mm256_cmp_pd(q, R, _CMP_LT_OQ)) << m;
   }
-  for (; m < cnt; m++) {
-    const double dx = bx[m] - x0, dy = by[m] - y0, dz = bz[m] - z0;
-    const double q = dx * dx + dy * dy + dz * dz;
-    d2[m] = q;
-    word |= (uint64_t)(q < R2) << m;
-  }
+  /* the last 0-3 candidates: the portable loop, the same operations */
+  if (m < cnt) word |= scan_r_c(bx + m, by + m, bz + m, cnt - m, x0, y0, z0, R2, d2 + m) << m;
   return word;
 }
 
@@ -127,11 +142,7 @@ __attribute__((target("avx2"))) static uint64_t scan_f_avx2(
   uint64_t word = 0;
   int m = 0;
   for (; m + 4 <= cnt; m += 4) {
-    const __m256d dx = _mm256_sub_pd(_mm256_loadu_pd(bx + m), X);
-    const __m256d dy = _mm256_sub_pd(_mm256_loadu_pd(by + m), Y);
-    const __m256d dz = _mm256_sub_pd(_mm256_loadu_pd(bz + m), Z);
-    const __m256d q = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)),
-                                    _mm256_mul_pd(dz, dz));
+    const __m256d q = dist2_avx2(bx + m, by + m, bz + m, X, Y, Z);
     _mm256_storeu_pd(d2 + m, q);
     const __m256d in = _mm256_and_pd(
         _mm256_or_pd(_mm256_cmp_pd(q, Hi, _CMP_LT_OQ),
@@ -139,12 +150,8 @@ __attribute__((target("avx2"))) static uint64_t scan_f_avx2(
         _mm256_cmp_pd(q, zero, _CMP_GT_OQ));
     word |= (uint64_t)(unsigned)_mm256_movemask_pd(in) << m;
   }
-  for (; m < cnt; m++) {
-    const double dx = bx[m] - x0, dy = by[m] - y0, dz = bz[m] - z0;
-    const double q = dx * dx + dy * dy + dz * dz;
-    d2[m] = q;
-    word |= (uint64_t)(((q < Hi2) | (q < H2[m])) & (q > 0.0)) << m;
-  }
+  if (m < cnt)
+    word |= scan_f_c(bx + m, by + m, bz + m, H2 + m, cnt - m, x0, y0, z0, Hi2, d2 + m) << m;
   return word;
 }
 
@@ -156,11 +163,7 @@ __attribute__((target("avx512f"))) static uint64_t scan_r_avx512(
   uint64_t word = 0;
   for (int m = 0; m < cnt; m += 8) {
     const __mmask8 ld = cnt - m >= 8 ? (__mmask8)0xff : (__mmask8)((1u << (cnt - m)) - 1u);
-    const __m512d dx = _mm512_sub_pd(_mm512_maskz_loadu_pd(ld, bx + m), X);
-    const __m512d dy = _mm512_sub_pd(_mm512_maskz_loadu_pd(ld, by + m), Y);
-    const __m512d dz = _mm512_sub_pd(_mm512_maskz_loadu_pd(ld, bz + m), Z);
-    const __m512d q = _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy)),
-                                    _mm512_mul_pd(dz, dz));
+    const __m512d q = dist2_avx512(bx + m, by + m, bz + m, ld, X, Y, Z);
     _mm512_mask_storeu_pd(d2 + m, ld, q);
     word |= (uint64_t)(_mm512_cmp_pd_mask(q, R, _CMP_LT_OQ) & ld) << m;
   }
@@ -176,11 +179,7 @@ __attribute__((target("avx512f"))) static uint64_t scan_f_avx512(
   uint64_t word = 0;
   for (int m = 0; m < cnt; m += 8) {
     const __mmask8 ld = cnt - m >= 8 ? (__mmask8)0xff : (__mmask8)((1u << (cnt - m)) - 1u);
-    const __m512d dx = _mm512_sub_pd(_mm512_maskz_loadu_pd(ld, bx + m), X);
-    const __m512d dy = _mm512_sub_pd(_mm512_maskz_loadu_pd(ld, by + m), Y);
-    const __m512d dz = _mm512_sub_pd(_mm512_maskz_loadu_pd(ld, bz + m), Z);
-    const __m512d q = _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy)),
-                                    _mm512_mul_pd(dz, dz));
+    const __m512d q = dist2_avx512(bx + m, by + m, bz + m, ld, X, Y, Z);
     _mm512_mask_storeu_pd(d2 + m, ld, q);
     const __mmask8 in = (__mmask8)((_mm512_cmp_pd_mask(q, Hi, _CMP_LT_OQ) |
                                     _mm512_mask_cmp_pd_mask(ld, q, _mm512_maskz_loadu_pd(ld, H2 + m),
@@ -253,16 +252,6 @@ __attribute__((target("avx512f"))) static int cand_compact_avx512(
   return w;
 }
 
-/* the squared distances of the (up to) eight candidates ld selects */
-__attribute__((target("avx512f"))) static inline __m512d dist2_avx512(
-    const double *bx, const double *by, const double *bz, __mmask8 ld, __m512d X, __m512d Y,
-    __m512d Z) {
-  const __m512d dx = _mm512_sub_pd(_mm512_maskz_loadu_pd(ld, bx), X);
-  const __m512d dy = _mm512_sub_pd(_mm512_maskz_loadu_pd(ld, by), Y);
-  const __m512d dz = _mm512_sub_pd(_mm512_maskz_loadu_pd(ld, bz), Z);
-  return _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy)),
-                       _mm512_mul_pd(dz, dz));
-}
 
 /* disph_list_r / disph_list_f with AVX-512F: the distances and the mask of
  * the scans above, and the set entries stored with vcompress (the same

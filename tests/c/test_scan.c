@@ -23,14 +23,19 @@ static double urand(unsigned long long *s) {
   return (double)(*s >> 11) / 9007199254740992.0;
 }
 
+/* ((dx dx + dy dy) + dz dz) with dx = x - x0, each operation rounded on its own */
+static double ref_d2(double x, double y, double z, double x0, double y0, double z0) {
+  volatile double dx = x - x0, dy = y - y0, dz = z - z0;
+  volatile double a = dx * dx, b = dy * dy, c = dz * dz;
+  volatile double ab = a + b;
+  return ab + c;
+}
+
 static uint64_t ref_r(const double *bx, const double *by, const double *bz, int cnt, double x0,
                       double y0, double z0, double R2, double *d2) {
   uint64_t w = 0;
   for (int m = 0; m < cnt; m++) {
-    volatile double dx = bx[m] - x0, dy = by[m] - y0, dz = bz[m] - z0;
-    volatile double a = dx * dx, b = dy * dy, c = dz * dz;
-    volatile double ab = a + b;
-    d2[m] = ab + c;
+    d2[m] = ref_d2(bx[m], by[m], bz[m], x0, y0, z0);
     if (d2[m] < R2) w |= 1ULL << m;
   }
   return w;
@@ -40,10 +45,7 @@ static uint64_t ref_f(const double *bx, const double *by, const double *bz, cons
                       int cnt, double x0, double y0, double z0, double Hi2, double *d2) {
   uint64_t w = 0;
   for (int m = 0; m < cnt; m++) {
-    volatile double dx = bx[m] - x0, dy = by[m] - y0, dz = bz[m] - z0;
-    volatile double a = dx * dx, b = dy * dy, c = dz * dz;
-    volatile double ab = a + b;
-    d2[m] = ab + c;
+    d2[m] = ref_d2(bx[m], by[m], bz[m], x0, y0, z0);
     if ((d2[m] < Hi2 || d2[m] < H2[m]) && d2[m] > 0.0) w |= 1ULL << m;
   }
   return w;

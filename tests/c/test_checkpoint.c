@@ -12,23 +12,17 @@
 
 #include "disph.h"
 #include "testlib.h"
+#include "testutil.h"
 
 enum { SIDE = 16, N = SIDE * SIDE };
 
 static disph_ctx *setup(int scheme, int materials) {
   static double pos[3 * N], vel[3 * N], m[N], u[N], h[N];
   int32_t fl[N], mat[N];
+  tu_wavy_lattice(SIDE, pos, vel, m, u, h);
   for (int i = 0; i < N; i++) {
-    const int a = i % SIDE, b = i / SIDE;
-    pos[3 * i] = (a + 0.5 + 0.25 * sin(1.7 * i)) / SIDE;
-    pos[3 * i + 1] = (b + 0.5 + 0.25 * cos(2.3 * i)) / SIDE;
-    pos[3 * i + 2] = 0;
-    vel[3 * i] = 0.3 * sin(6.28 * pos[3 * i + 1]), vel[3 * i + 1] = 0.05 * cos(1.3 * i);
-    vel[3 * i + 2] = 0;
-    m[i] = (materials && pos[3 * i] < 0.5 ? 2.0 : 1.0) / N;
-    u[i] = 1.5 + 0.5 * sin(0.7 * i);
-    h[i] = 1.3 / SIDE;
-    fl[i] = b == 0 ? DISPH_FLAG_FIXED : 0;
+    if (materials && pos[3 * i] < 0.5) m[i] *= 2.0; /* 2 / N, exactly */
+    fl[i] = i / SIDE == 0 ? DISPH_FLAG_FIXED : 0;
     mat[i] = materials && pos[3 * i] < 0.5 ? 1 : 0;
   }
   disph_ctx *c = disph_ctx_create();

@@ -19,22 +19,13 @@
 
 #include "disph.h"
 #include "testlib.h"
+#include "testutil.h"
 
 enum { SIDE = 12, N = SIDE * SIDE };
 
 static disph_ctx *setup_b(int scheme, int sw, int balsara) {
   static double pos[3 * N], vel[3 * N], m[N], u[N], h[N];
-  for (int i = 0; i < N; i++) {
-    const int a = i % SIDE, b = i / SIDE;
-    pos[3 * i] = (a + 0.5 + 0.25 * sin(1.7 * i)) / SIDE;
-    pos[3 * i + 1] = (b + 0.5 + 0.25 * cos(2.3 * i)) / SIDE;
-    pos[3 * i + 2] = 0;
-    vel[3 * i] = 0.3 * sin(6.28 * pos[3 * i + 1]), vel[3 * i + 1] = 0.05 * cos(1.3 * i);
-    vel[3 * i + 2] = 0;
-    m[i] = 1.0 / N;
-    u[i] = 1.5 + 0.5 * sin(0.7 * i);
-    h[i] = 1.3 / SIDE;
-  }
+  tu_wavy_lattice(SIDE, pos, vel, m, u, h);
   disph_ctx *c = disph_ctx_create();
   disph_ctx_set_param(c, DISPH_PARAM_DIM, 2);
   disph_ctx_set_param(c, DISPH_PARAM_SCHEME, scheme);

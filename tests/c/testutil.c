@@ -254,3 +254,18 @@ void tu_cmp_print(const char *label, const tu_cmp *c) {
          c->nngb_mean, c->h_min, c->h_max, c->constraint, c->constraint_norm);
   fflush(stdout);
 }
+
+void tu_wavy_lattice(int side, double *pos, double *vel, double *m, double *u, double *h) {
+  const int n = side * side;
+  for (int i = 0; i < n; i++) {
+    const int a = i % side, b = i / side;
+    pos[3 * i] = (a + 0.5 + 0.25 * sin(1.7 * i)) / side;
+    pos[3 * i + 1] = (b + 0.5 + 0.25 * cos(2.3 * i)) / side;
+    pos[3 * i + 2] = 0;
+    vel[3 * i] = 0.3 * sin(6.28 * pos[3 * i + 1]), vel[3 * i + 1] = 0.05 * cos(1.3 * i);
+    vel[3 * i + 2] = 0;
+    m[i] = 1.0 / n;
+    u[i] = 1.5 + 0.5 * sin(0.7 * i);
+    h[i] = 1.3 / side;
+  }
+}

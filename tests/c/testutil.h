@@ -60,4 +60,9 @@ void tu_cmp_print(const char *label, const tu_cmp *c);
 /* Mean inter-particle spacing of n particles in the box volume of p. */
 double tu_spacing(const bf_params *p, size_t n);
 
+/* A 2D side x side lattice in the unit box, each point moved by a fixed
+ * wave (+-1/4 spacing), with a shear flow, m = 1/N, u in [1, 2] and
+ * h = 1.3 spacings (the checkpoint and field-table tests). */
+void tu_wavy_lattice(int side, double *pos, double *vel, double *m, double *u, double *h);
+
 #endif

@@ -2,6 +2,8 @@
 answer is the initial state."""
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 
 from .. import gresho as _gresho
@@ -50,20 +52,13 @@ GRESHO = Problem(
 #: the viscosity switch of the gresho_switch variant (DISPH_AV_SWITCH_CULLEN)
 GRESHO_SWITCH_PARAMS = {"av_switch": 2}
 
-GRESHO_SWITCH = Problem(
-    name="gresho_switch", title="Gresho-Chan vortex, 2D, Cullen-Dehnen switch",
-    error_names=("vphi_l1",),
-    error_labels={"vphi_l1": "L1 azimuthal velocity, r < 0.5"},
-    ladder_full=(32, 48, 64, 96, 128),
-    ladder_quick=(24, 32, 48),
-    build=lambda n, q: _gresho.gresho_chan(n=n, t_end=1.0),
-    t_end=lambda sc, q: sc.t_end,
-    measure=_gresho_measure, resolution=lambda sc: int(round(np.sqrt(sc.n))),
+GRESHO_SWITCH = dataclasses.replace(
+    GRESHO, name="gresho_switch", title="Gresho-Chan vortex, 2D, Cullen-Dehnen switch",
     setup_text=lambda q, sc: (
         "The Gresho-Chan vortex above with the **Cullen & Dehnen (2010) viscosity switch** "
         "(`av_switch = 2`: per-particle alpha between av_alpha_min = 0.02 and av_alpha_max "
         "= 2, raised where the flow starts converging, the shear limiter keeping it low in "
         "the rotating flow), everything else the same.  " + _gresho_text(q, sc)),
-    measure_text=GRESHO_MEASURE_TEXT, params=dict(GRESHO_SWITCH_PARAMS), family="gresho")
+    params=dict(GRESHO_SWITCH_PARAMS), family="gresho")
 
 PROBLEMS = (GRESHO, GRESHO_SWITCH)

@@ -3,6 +3,8 @@
 of the seeded mode against the sharp-interface linear rate."""
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 
 from .. import scenes as _scenes
@@ -97,22 +99,13 @@ KH = Problem(
     table_columns=(("growth_rate_measured", "sigma fit"),), notes=growth_notes,
     footer=growth_footer)
 
-KH_C2_BALSARA = Problem(
-    name="kh_c2_balsara", title="Kelvin-Helmholtz, 2D, Wendland C2 and Balsara switch",
-    error_names=("growth_rate",),
-    error_labels={"growth_rate": "relative growth-rate error"},
-    ladder_full=(32, 48, 64, 96, 128),
-    ladder_quick=(32, 48, 64),
-    build=lambda n, q: _scenes.kelvin_helmholtz(n=n),
-    t_end=lambda sc, q: kh_window(sc.metadata)[1],
-    measure=_kh_measure, resolution=lambda sc: int(round(1.0 / np.sqrt(sc.mass[0]))),
+KH_C2_BALSARA = dataclasses.replace(
+    KH, name="kh_c2_balsara", title="Kelvin-Helmholtz, 2D, Wendland C2 and Balsara switch",
     setup_text=lambda q, sc: _kh_text(q, sc, variant=(
         "The Kelvin-Helmholtz problem above with the **Wendland C2 kernel** (its default "
         "neighbour number) and the **Balsara switch** on (`av_balsara = 1`), the "
         "configuration the package's physics tests use because constant-alpha "
         "viscosity damps the shear layer.  ")),
-    measure_text=KH_MEASURE_TEXT, sample_times=kh_sample_times, sampler=kh_sampler,
-    params={"av_balsara": 1}, kernel="wendland_c2", family="kh",
-    table_columns=(("growth_rate_measured", "sigma fit"),), notes=growth_notes)
+    params={"av_balsara": 1}, kernel="wendland_c2", family="kh", footer=None)
 
 PROBLEMS = (KH, KH_C2_BALSARA)

@@ -585,10 +585,12 @@ static int cand_reserve(disph_cand *b, int need) {
   return 0;
 }
 
-/* n candidates in b (room for DISPH_LANES more): pad to a multiple of
- * DISPH_LANES with entries at infinity */
+/* n candidates in b (room for CAND_PAD more): pad to a multiple of
+ * CAND_PAD with entries at infinity, which no list or compaction takes (the
+ * AVX2 lists then have no tail) */
+#define CAND_PAD 4
 static void cand_pad(disph_cand *b, int n) {
-  for (; n % DISPH_LANES; n++) {
+  for (; n % CAND_PAD; n++) {
     b->x[n] = b->y[n] = b->z[n] = INFINITY;
     b->a[n] = 0.0;
     b->j[n] = n > 0 ? b->j[n - 1] : 0;
@@ -601,7 +603,7 @@ int disph_cand_fill(const disph_ctx *ctx, disph_cand *b, const disph_range *rng,
                     const double *aux) {
   int tot = 0;
   for (int a = 0; a < nr; a++) tot += rng[a].count;
-  if (cand_reserve(b, tot + DISPH_LANES)) return -1; /* enough for every range */
+  if (cand_reserve(b, tot + CAND_PAD)) return -1; /* enough for every range */
   int n = 0;
   for (int a = 0; a < nr; a++) {
     const disph_range *rg = &rng[a];
@@ -655,14 +657,14 @@ int disph_cand_fill(const disph_ctx *ctx, disph_cand *b, const disph_range *rng,
    * the leaf scans by about 2/3. */
   n = disph_cand_compact(b->x, b->y, b->z, b->a, b->j, n, b->x, b->y, b->z, b->a, b->j, lo, hi,
                          R * R, use_reach);
-  if (cand_reserve(b, n + DISPH_LANES)) return -1;
+  if (cand_reserve(b, n + CAND_PAD)) return -1;
   cand_pad(b, n);
   return 0;
 }
 
 int disph_cand_select(const disph_cand *src, disph_cand *b, const double lo[3],
                       const double hi[3], double R, int use_reach) {
-  if (cand_reserve(b, src->n + DISPH_LANES)) return -1;
+  if (cand_reserve(b, src->n + CAND_PAD)) return -1;
   int n = disph_cand_compact(src->x, src->y, src->z, src->a, src->j, src->n, b->x, b->y, b->z,
                              b->a, b->j, lo, hi, R * R, use_reach);
   cand_pad(b, n);

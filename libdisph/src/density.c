@@ -116,7 +116,7 @@ static int build_list(scratch *s, const disph_cand *b, const double *xi, double 
   s->nl = nl;
   s->nlp = nlp;
 #ifdef DISPH_WIDE_LISTS
-  if (disph_wide_sums) {
+  if (disph_wide_sums == 2) {
     list_tail_wide(s, b, sw);
     return 0;
   }
@@ -217,63 +217,73 @@ static inline void sums_impl(scratch *s, int type, int dim, double h, double *X,
  * entry m - 2.  Every product is the same IEEE operation on the same
  * operands, so the sums are bit for bit those of sums_impl; only the kernel
  * and the products run four times wider. */
-#define WIDE_BODY(T, D1, TWO)                                                           \
+#define WIDE_BODY(VT, VI, NW, POS, SEL, INTO2, T, D1, TWO)                             \
   do {                                                                                  \
   int mw = 0;                                                                           \
-  for (; mw + 8 <= nlp; mw += 8) {                                                      \
+  for (; mw + NW <= nlp; mw += NW) {                                                    \
     const int m = mw;                                                                   \
-    disph_v8d q, wv, ws, dws;                                                           \
+    VT q, wv, ws, dws;                                                                  \
     memcpy(&q, r + m, sizeof q);                                                        \
     memcpy(&wv, w + m, sizeof wv);                                                      \
     q = q * i2h;                                                                        \
-    DISPH_SHAPE_BODY(disph_v8d, V8_POS, V8_SEL, T, D1, q, &ws, &dws);                   \
+    DISPH_SHAPE_BODY(VT, POS, SEL, T, D1, q, &ws, &dws);                                \
     memcpy(dwl + m, &dws, sizeof dws);                                                  \
-    const disph_v8d px = wv * ws, py = wv * q * dws;                                    \
-    V8_INTO2(x, px, +=);                                                                \
-    V8_INTO2(y, py, -=);                                                                \
+    const VT px = wv * ws, py = wv * q * dws;                                           \
+    INTO2(x, px, +=);                                                                   \
+    INTO2(y, py, -=);                                                                   \
     if (TWO) {                                                                          \
-      disph_v8d wv2;                                                                    \
+      VT wv2;                                                                           \
       memcpy(&wv2, w2 + m, sizeof wv2);                                                 \
-      const disph_v8d px2 = wv2 * ws, py2 = wv2 * q * dws;                              \
-      V8_INTO2(x2, px2, +=);                                                            \
-      V8_INTO2(y2, py2, -=);                                                            \
+      const VT px2 = wv2 * ws, py2 = wv2 * q * dws;                                     \
+      INTO2(x2, px2, +=);                                                               \
+      INTO2(y2, py2, -=);                                                               \
     }                                                                                   \
-    c8 -= (disph_v8i)(q < 1.0);                                                         \
+    cw -= (VI)(q < 1.0);                                                                \
   }                                                                                     \
-  const int m0 = mw; /* the last 0-6 entries two at a time */                          \
+  const int m0 = mw; /* the last entries two at a time */                              \
   SUMS_BODY(T, D1, TWO)                                                                 \
   } while (0)
-#define WIDE_LOOP1(T, D1) WIDE_BODY(T, D1, 0)
-#define WIDE_LOOP2(T, D1) WIDE_BODY(T, D1, 1)
-__attribute__((target("avx512f"))) static void sums_wide(scratch *s, int type, int dim,
-                                                         double h, double *X, double *Y,
-                                                         int *cnt, double *X2, double *Y2,
-                                                         const int TWO) {
-  const double i2h = 0.5 / h;
-  const double *restrict r = s->r, *restrict w = s->w, *restrict w2 = s->w2;
-  double *restrict dwl = s->dw;
-  const int nlp = s->nlp;
-  disph_v2d x = DISPH_V2_SET1(0.0), y = DISPH_V2_SET1(0.0), x2 = x, y2 = y;
-  disph_v2i c = {0, 0};
-  disph_v8i c8 = {0};
-  if (TWO) DISPH_KERNEL_DISPATCH(type, dim, WIDE_LOOP2);
-  else DISPH_KERNEL_DISPATCH(type, dim, WIDE_LOOP1);
-  *X = x[0] + x[1];
-  *Y = y[0] + y[1];
-  if (TWO) *X2 = x2[0] + x2[1], *Y2 = y2[0] + y2[1];
-  long long ct = c[0] + c[1];
-  for (int l = 0; l < 8; l++) ct += c8[l];
-  *cnt = (int)ct;
-}
+#define WIDE8_LOOP1(T, D1) WIDE_BODY(disph_v8d, disph_v8i, 8, V8_POS, V8_SEL, V8_INTO2, T, D1, 0)
+#define WIDE8_LOOP2(T, D1) WIDE_BODY(disph_v8d, disph_v8i, 8, V8_POS, V8_SEL, V8_INTO2, T, D1, 1)
+#define WIDE4_LOOP1(T, D1) WIDE_BODY(disph_v4d, disph_v4i, 4, V4_POS, V4_SEL, V4_INTO2, T, D1, 0)
+#define WIDE4_LOOP2(T, D1) WIDE_BODY(disph_v4d, disph_v4i, 4, V4_POS, V4_SEL, V4_INTO2, T, D1, 1)
+/* the function, for one width (VI the counts' vector, L1 / L2 the loops) */
+#define SUMS_WIDE_FN(NAME, TARGET, VI, NW, L1, L2)                                      \
+  __attribute__((target(TARGET))) static void NAME(scratch *s, int type, int dim, double h, \
+                                                   double *X, double *Y, int *cnt,      \
+                                                   double *X2, double *Y2, const int TWO) { \
+    const double i2h = 0.5 / h;                                                         \
+    const double *restrict r = s->r, *restrict w = s->w, *restrict w2 = s->w2;          \
+    double *restrict dwl = s->dw;                                                       \
+    const int nlp = s->nlp;                                                             \
+    disph_v2d x = DISPH_V2_SET1(0.0), y = DISPH_V2_SET1(0.0), x2 = x, y2 = y;           \
+    disph_v2i c = {0, 0};                                                               \
+    VI cw = {0};                                                                        \
+    if (TWO) DISPH_KERNEL_DISPATCH(type, dim, L2);                                      \
+    else DISPH_KERNEL_DISPATCH(type, dim, L1);                                          \
+    *X = x[0] + x[1];                                                                   \
+    *Y = y[0] + y[1];                                                                   \
+    if (TWO) *X2 = x2[0] + x2[1], *Y2 = y2[0] + y2[1];                                  \
+    long long ct = c[0] + c[1];                                                         \
+    for (int l = 0; l < NW; l++) ct += cw[l];                                           \
+    *cnt = (int)ct;                                                                     \
+  }
+SUMS_WIDE_FN(sums_wide, "avx512f", disph_v8i, 8, WIDE8_LOOP1, WIDE8_LOOP2)
+SUMS_WIDE_FN(sums_wide4, "avx2", disph_v4i, 4, WIDE4_LOOP1, WIDE4_LOOP2)
 #endif
 
 /* sums (TWO = 0) or sums2 (TWO = 1): eight wide where the CPU allows */
 static void sums_any(scratch *s, int type, int dim, double h, double *X, double *Y, int *cnt,
                      double *X2, double *Y2, int TWO) {
 #ifdef DISPH_WIDE_SUMS
-  if (disph_wide_sums) {
+  if (disph_wide_sums == 2) {
     if (TWO) sums_wide(s, type, dim, h, X, Y, cnt, X2, Y2, 1);
     else sums_wide(s, type, dim, h, X, Y, cnt, NULL, NULL, 0);
+    return;
+  }
+  if (disph_wide_sums == 1) {
+    if (TWO) sums_wide4(s, type, dim, h, X, Y, cnt, X2, Y2, 1);
+    else sums_wide4(s, type, dim, h, X, Y, cnt, NULL, NULL, 0);
     return;
   }
 #endif

@@ -309,8 +309,8 @@ extern disph_list_f_fn disph_list_f;
 extern disph_scan_r_fn disph_scan_r;
 extern disph_scan_f_fn disph_scan_f;
 int disph_scan_set_level(int level);
-/* the density sums run eight entries wide (AVX-512F, same bits): set with
- * the scan level (>= 1 and a CPU with AVX-512F) */
+/* the density sums run eight entries wide (2: AVX-512F) or four (1: AVX2),
+ * with the same bits as two lanes (0): set with the scan level (>= 1) */
 extern int disph_wide_sums;
 int disph_scan_get_level(void);
 

@@ -154,6 +154,18 @@ typedef long long disph_v8i __attribute__((vector_size(64)));
     acc OP(disph_v2d){(v)[4], (v)[5]};                                                  \
     acc OP(disph_v2d){(v)[6], (v)[7]};                                                  \
   } while (0)
+
+/* Four entries at once (the AVX2 paths), added into the two lanes in the
+ * same way: v[0..1] then v[2..3]. */
+typedef double disph_v4d __attribute__((vector_size(32)));
+typedef long long disph_v4i __attribute__((vector_size(32)));
+#define V4_SEL(c, a, b) ((disph_v4d)(((disph_v4i)(a) & (disph_v4i)(c)) | ((disph_v4i)(b) & ~(disph_v4i)(c))))
+#define V4_POS(t) V4_SEL((t) > 0.0, (t), (disph_v4d){0})
+#define V4_INTO2(acc, v, OP)                                                            \
+  do {                                                                                  \
+    acc OP(disph_v2d){(v)[0], (v)[1]};                                                  \
+    acc OP(disph_v2d){(v)[2], (v)[3]};                                                  \
+  } while (0)
 #endif
 
 /* Instantiate STMT(TYPE, DIM1) with compile-time kernel type and a flag for

@@ -9,7 +9,9 @@
  * changes a result.  On x86-64 with GCC or Clang the AVX2 variant (4
  * candidates an instruction) is chosen at load time when the CPU has it,
  * an AVX-512F one (8) on request; elsewhere, or built with
- * -DDISPH_NO_SIMD_DISPATCH, the portable loop (SSE2 lanes or scalar) runs. */
+ * -DDISPH_NO_SIMD_DISPATCH, the portable loop (SSE2 lanes or scalar) runs.
+ * The lists and the compaction store the kept entries in order: with
+ * AVX-512F by vcompress, with AVX2 by a permute from a table (PACK4). */
 #include <string.h>
 
 #include "disph_internal.h"
@@ -253,6 +255,134 @@ __attribute__((target("avx512f"))) static int cand_compact_avx512(
 }
 
 
+/* AVX2 has no compressed store: a table gives, for each 4-bit mask, the
+ * positions of its set bits in order (then zeros), and a permute moves the
+ * kept entries to the front.  A block stores four entries at o + w, w <= m,
+ * so nothing past the block just loaded is written (in place is safe), and
+ * the count advances by the kept ones only. */
+static const int32_t PACK4[16][4] = {
+    {0, 0, 0, 0}, {0, 0, 0, 0}, {1, 0, 0, 0}, {0, 1, 0, 0}, {2, 0, 0, 0}, {0, 2, 0, 0},
+    {1, 2, 0, 0}, {0, 1, 2, 0}, {3, 0, 0, 0}, {0, 3, 0, 0}, {1, 3, 0, 0}, {0, 1, 3, 0},
+    {2, 3, 0, 0}, {0, 2, 3, 0}, {1, 2, 3, 0}, {0, 1, 2, 3}};
+
+/* the same as a permute of four doubles taken as eight 32-bit halves:
+ * entry k -> halves 2k, 2k + 1 */
+static const int32_t PACK4_PD[16][8] = {
+    {0, 1, 0, 1, 0, 1, 0, 1},
+    {0, 1, 0, 1, 0, 1, 0, 1},
+    {2, 3, 0, 1, 0, 1, 0, 1},
+    {0, 1, 2, 3, 0, 1, 0, 1},
+    {4, 5, 0, 1, 0, 1, 0, 1},
+    {0, 1, 4, 5, 0, 1, 0, 1},
+    {2, 3, 4, 5, 0, 1, 0, 1},
+    {0, 1, 2, 3, 4, 5, 0, 1},
+    {6, 7, 0, 1, 0, 1, 0, 1},
+    {0, 1, 6, 7, 0, 1, 0, 1},
+    {2, 3, 6, 7, 0, 1, 0, 1},
+    {0, 1, 2, 3, 6, 7, 0, 1},
+    {4, 5, 6, 7, 0, 1, 0, 1},
+    {0, 1, 4, 5, 6, 7, 0, 1},
+    {2, 3, 4, 5, 6, 7, 0, 1},
+    {0, 1, 2, 3, 4, 5, 6, 7}};
+
+__attribute__((target("avx2"))) static inline __m256i pack4_pd(unsigned mask) {
+  return _mm256_loadu_si256((const __m256i *)PACK4_PD[mask]);
+}
+
+__attribute__((target("avx2"))) static inline void store4_pd(double *o, __m256d v, __m256i perm) {
+  _mm256_storeu_pd(o, _mm256_castps_pd(_mm256_permutevar8x32_ps(_mm256_castpd_ps(v), perm)));
+}
+
+__attribute__((target("avx2"))) static int cand_compact_avx2(
+    const double *bx, const double *by, const double *bz, const double *a, const int *j, int n,
+    double *ox, double *oy, double *oz, double *oa, int *oj, const double lo[3],
+    const double hi[3], double R2, int use_a) {
+  const __m256d L0 = _mm256_set1_pd(lo[0]), L1 = _mm256_set1_pd(lo[1]), L2 = _mm256_set1_pd(lo[2]);
+  const __m256d H0 = _mm256_set1_pd(hi[0]), H1 = _mm256_set1_pd(hi[1]), H2 = _mm256_set1_pd(hi[2]);
+  const __m256d R = _mm256_set1_pd(R2), S = _mm256_set1_pd(use_a ? A_SLACK : 0.0),
+                zero = _mm256_setzero_pd();
+  int w = 0, m = 0;
+  for (; m + 4 <= n; m += 4) {
+    const __m256d x = _mm256_loadu_pd(bx + m), y = _mm256_loadu_pd(by + m),
+                  z = _mm256_loadu_pd(bz + m), av = _mm256_loadu_pd(a + m);
+    const __m128i jv = _mm_loadu_si128((const __m128i *)(j + m));
+    /* the operations of scan_box_avx2 */
+    const __m256d gx = _mm256_max_pd(_mm256_max_pd(_mm256_sub_pd(L0, x), _mm256_sub_pd(x, H0)), zero);
+    const __m256d gy = _mm256_max_pd(_mm256_max_pd(_mm256_sub_pd(L1, y), _mm256_sub_pd(y, H1)), zero);
+    const __m256d gz = _mm256_max_pd(_mm256_max_pd(_mm256_sub_pd(L2, z), _mm256_sub_pd(z, H2)), zero);
+    const __m256d q = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(gx, gx), _mm256_mul_pd(gy, gy)),
+                                    _mm256_mul_pd(gz, gz));
+    const __m256d am = _mm256_mul_pd(S, use_a ? av : zero);
+    const unsigned in = (unsigned)_mm256_movemask_pd(
+        _mm256_or_pd(_mm256_cmp_pd(q, R, _CMP_LT_OQ), _mm256_cmp_pd(q, am, _CMP_LT_OQ)));
+    if (!in) continue;
+    const __m256i perm = pack4_pd(in);
+    store4_pd(ox + w, x, perm);
+    store4_pd(oy + w, y, perm);
+    store4_pd(oz + w, z, perm);
+    store4_pd(oa + w, av, perm);
+    const __m128 jp = _mm_permutevar_ps(_mm_castsi128_ps(jv),
+                                        _mm_loadu_si128((const __m128i *)PACK4[in]));
+    _mm_storeu_si128((__m128i *)(oj + w), _mm_castps_si128(jp));
+    w += __builtin_popcount(in);
+  }
+  for (; m < n; m++) { /* the last 0-3: the portable test */
+    const uint64_t in = scan_box_c(bx + m, by + m, bz + m, a + m, 1, lo, hi, R2, use_a);
+    if (in) ox[w] = bx[m], oy[w] = by[m], oz[w] = bz[m], oa[w] = a[m], oj[w] = j[m], w++;
+  }
+  return w;
+}
+
+/* disph_list_r / disph_list_f with AVX2: the scans' distances and masks,
+ * the kept entries packed to the front with PACK4 */
+__attribute__((target("avx2"))) static int list_r_avx2(
+    const double *restrict bx, const double *restrict by, const double *restrict bz, int n,
+    double x0, double y0, double z0, double R2, double *restrict rl, int *restrict il,
+    double *restrict scratch) {
+  const __m256d X = _mm256_set1_pd(x0), Y = _mm256_set1_pd(y0), Z = _mm256_set1_pd(z0),
+                R = _mm256_set1_pd(R2);
+  int nl = 0, m = 0;
+  for (; m + 4 <= n; m += 4) {
+    const __m256d q = dist2_avx2(bx + m, by + m, bz + m, X, Y, Z);
+    const unsigned in = (unsigned)_mm256_movemask_pd(_mm256_cmp_pd(q, R, _CMP_LT_OQ));
+    store4_pd(rl + nl, q, pack4_pd(in));
+    _mm_storeu_si128((__m128i *)(il + nl),
+                     _mm_add_epi32(_mm_loadu_si128((const __m128i *)PACK4[in]), _mm_set1_epi32(m)));
+    nl += __builtin_popcount(in);
+  }
+  if (m < n) {
+    const uint64_t word = scan_r_c(bx + m, by + m, bz + m, n - m, x0, y0, z0, R2, scratch + m);
+    nl = disph_mask_append(word, m, scratch, rl, il, nl);
+  }
+  return nl;
+}
+
+__attribute__((target("avx2"))) static int list_f_avx2(
+    const double *restrict bx, const double *restrict by, const double *restrict bz,
+    const double *restrict H2, int n, double x0, double y0, double z0, double Hi2,
+    double *restrict rl, int *restrict il, double *restrict scratch) {
+  const __m256d X = _mm256_set1_pd(x0), Y = _mm256_set1_pd(y0), Z = _mm256_set1_pd(z0),
+                Hi = _mm256_set1_pd(Hi2), zero = _mm256_setzero_pd();
+  int nl = 0, m = 0;
+  for (; m + 4 <= n; m += 4) {
+    const __m256d q = dist2_avx2(bx + m, by + m, bz + m, X, Y, Z);
+    const unsigned in = (unsigned)_mm256_movemask_pd(_mm256_and_pd(
+        _mm256_or_pd(_mm256_cmp_pd(q, Hi, _CMP_LT_OQ),
+                     _mm256_cmp_pd(q, _mm256_loadu_pd(H2 + m), _CMP_LT_OQ)),
+        _mm256_cmp_pd(q, zero, _CMP_GT_OQ)));
+    store4_pd(rl + nl, q, pack4_pd(in));
+    _mm_storeu_si128((__m128i *)(il + nl),
+                     _mm_add_epi32(_mm_loadu_si128((const __m128i *)PACK4[in]), _mm_set1_epi32(m)));
+    nl += __builtin_popcount(in);
+  }
+  if (m < n) {
+    const uint64_t word =
+        scan_f_c(bx + m, by + m, bz + m, H2 + m, n - m, x0, y0, z0, Hi2, scratch + m);
+    nl = disph_mask_append(word, m, scratch, rl, il, nl);
+  }
+  return nl;
+}
+
 /* disph_list_r / disph_list_f with AVX-512F: the distances and the mask of
  * the scans above, and the set entries stored with vcompress (the same
  * values in the same order as the portable lists) */
@@ -372,12 +502,14 @@ int disph_scan_set_level(int level) {
   disph_scan_r = level == 2 ? scan_r_avx512 : level == 1 ? scan_r_avx2 : scan_r_c;
   disph_scan_f = level == 2 ? scan_f_avx512 : level == 1 ? scan_f_avx2 : scan_f_c;
   disph_scan_box = level >= 1 ? scan_box_avx2 : scan_box_c;
-  disph_wide_sums = level >= 1 && __builtin_cpu_supports("avx512f");
+  /* 2: AVX-512F (eight wide), 1: AVX2 (four wide), 0: two lanes */
+  disph_wide_sums = level >= 1 ? (__builtin_cpu_supports("avx512f") ? 2 : 1) : 0;
   /* the lists with vcompress whenever the CPU has AVX-512F (level >= 1) */
-  disph_list_r = disph_wide_sums ? list_r_avx512 : list_r_c;
-  disph_list_f = disph_wide_sums ? list_f_avx512 : list_f_c;
+  disph_list_r = disph_wide_sums == 2 ? list_r_avx512 : level >= 1 ? list_r_avx2 : list_r_c;
+  disph_list_f = disph_wide_sums == 2 ? list_f_avx512 : level >= 1 ? list_f_avx2 : list_f_c;
   /* the compaction has no AVX2 form: AVX-512F whenever the CPU has it */
   disph_cand_compact = __builtin_cpu_supports("avx512f") && level >= 1 ? cand_compact_avx512
+                       : level >= 1                                      ? cand_compact_avx2
                                                                          : cand_compact_c;
 #else
   level = 0;

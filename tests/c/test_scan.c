@@ -6,10 +6,10 @@
  * variant that fused a multiply-add, reordered the sum or lost a tail lane
  * would differ.  The box scan and the compaction of a leaf's candidates
  * likewise, and the compaction keeps every candidate a list could take;
- * the lists built from the scans (vcompress with AVX-512F) likewise; a
- * 3D scene run with each variant (level 0 also runs the density sums two
- * entries wide instead of eight, disph_wide_sums), and without the
- * compaction, gives the same bits. */
+ * the lists built from the scans (vcompress with AVX-512F, a permute
+ * table with AVX2) likewise; a 3D scene run with each variant (level 0 also
+ * runs the density sums two entries wide instead of four or eight,
+ * disph_wide_sums), and without the compaction, gives the same bits. */
 #include <math.h>
 #include <stdint.h>
 #include <stdlib.h>

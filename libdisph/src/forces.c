@@ -27,6 +27,11 @@
 
 #include "disph_internal.h"
 
+#if defined(DISPH_SIMD) && defined(__x86_64__) && defined(__GNUC__) && \
+    !defined(DISPH_NO_SIMD_DISPATCH)
+#define DISPH_WIDE_FORCES 1
+#endif
+
 /* What the pair loop reads of a particle: one array per quantity (a run of
  * eight neighbours shares a cache line in each). */
 typedef struct fdata {
@@ -131,8 +136,7 @@ static int force_list(const disph_cand *b, double x0, double y0, double z0, doub
 #define SQRT1(x) sqrt(x)
 #ifdef DISPH_SIMD
 #define G2(f) ((disph_v2d){fd->f[j0], fd->f[j1]})
-#define FORCE_LOOP(KT, KD)                                                                     \
-  for (int m = 0; m < nl; m += 2) {                                                           \
+#define FORCE_BODY2(KT, KD)                                                                    \
     const int b0 = l->ix[m], b1 = l->ix[m + 1];                                               \
     const size_t j0 = (size_t)bj[b0], j1 = (size_t)bj[b1];                                    \
     disph_v2d r2;                                                                             \
@@ -147,8 +151,68 @@ static int force_list(const disph_cand *b, double x0, double y0, double z0, doub
     const disph_v2d rhoj = G2(rho), Fj = G2(F), mj = G2(mass);                                \
     const disph_v2d Gj = GRADH == 2 ? G2(G) : zero;                                           \
     PAIR_TERMS(disph_v2d, DISPH_SEL2, disph_v2_sqrt, disph_kernel_shape2, zero, KT, KD, ax,   \
-               ay, az, du, dv, dvz, vsig);                                                     \
+               ay, az, du, dv, dvz, vsig);
+#define FORCE_LOOP(KT, KD)                                                                     \
+  for (int m = 0; m < nl; m += 2) {                                                           \
+    FORCE_BODY2(KT, KD)                                                                       \
   }
+#ifdef DISPH_WIDE_FORCES
+/* Four pairs at a time (AVX2): the pair terms of four entries at once, each
+ * added into the lane of the two-lane loop in the same order (entries m,
+ * m + 1 into lanes 0, 1, then m + 2, m + 3), so the same bits.  The terms go
+ * through zeroed temporaries: t -= p gives -p (or +0), and acc + (-p) is
+ * acc - p; an accumulator that starts at +0 is never -0, so a +0 for -0
+ * changes nothing.  The last two entries (nl = 2 mod 4) run two wide. */
+#define G4(f) ((disph_v4d){fd->f[j0], fd->f[j1], fd->f[j2], fd->f[j3]})
+#define C4(a) ((disph_v4d){(a)[b0], (a)[b1], (a)[b2], (a)[b3]})
+/* two correctly rounded halves (the compiler merges the repeated roots) */
+#define V4_SQRT(x)                                                                            \
+  ((disph_v4d){disph_v2_sqrt((disph_v2d){(x)[0], (x)[1]})[0],                                 \
+               disph_v2_sqrt((disph_v2d){(x)[0], (x)[1]})[1],                                 \
+               disph_v2_sqrt((disph_v2d){(x)[2], (x)[3]})[0],                                 \
+               disph_v2_sqrt((disph_v2d){(x)[2], (x)[3]})[1]})
+#define V4_SHAPE(type, dim, q, w, dw) DISPH_SHAPE_BODY(disph_v4d, V4_POS, V4_SEL, type, dim, q, w, dw)
+#define V4_MAX_INTO2(acc, v)                                                                  \
+  do {                                                                                        \
+    const disph_v2d lo_ = {(v)[0], (v)[1]}, hi_ = {(v)[2], (v)[3]};                           \
+    acc = DISPH_SEL2(lo_ > acc, lo_, acc);                                                    \
+    acc = DISPH_SEL2(hi_ > acc, hi_, acc);                                                    \
+  } while (0)
+#define FORCE_LOOP4(KT, KD)                                                                    \
+  {                                                                                           \
+  int m = 0;                                                                                  \
+  for (; m + 4 <= nl; m += 4) {                                                               \
+    const int b0 = l->ix[m], b1 = l->ix[m + 1], b2 = l->ix[m + 2], b3 = l->ix[m + 3];         \
+    const size_t j0 = (size_t)bj[b0], j1 = (size_t)bj[b1], j2 = (size_t)bj[b2],               \
+                 j3 = (size_t)bj[b3];                                                         \
+    disph_v4d r2;                                                                             \
+    memcpy(&r2, l->r2 + m, sizeof r2);                                                        \
+    const disph_v4d dx = xs - C4(bx), dy = ys - C4(by), dz = zs - C4(bz);                     \
+    const disph_v4d vx = vxi - (disph_v4d){vel[3 * j0], vel[3 * j1], vel[3 * j2], vel[3 * j3]}; \
+    const disph_v4d vy =                                                                      \
+        vyi - (disph_v4d){vel[3 * j0 + 1], vel[3 * j1 + 1], vel[3 * j2 + 1], vel[3 * j3 + 1]}; \
+    const disph_v4d vz =                                                                      \
+        vzi - (disph_v4d){vel[3 * j0 + 2], vel[3 * j1 + 2], vel[3 * j2 + 2], vel[3 * j3 + 2]}; \
+    const disph_v4d i2hj = G4(i2h), nrmj = G4(nrm), Bj = G4(B), Dj = G4(D), csj = G4(cs);     \
+    const disph_v4d rhoj = G4(rho), Fj = G4(F), mj = G4(mass);                                \
+    const disph_v4d Gj = GRADH == 2 ? G4(G) : zero4;                                          \
+    disph_v4d tax = zero4, tay = zero4, taz = zero4, tdu = zero4, tdv = zero4, tdz = zero4,   \
+              tvs = (disph_v4d){-INFINITY, -INFINITY, -INFINITY, -INFINITY};                  \
+    PAIR_TERMS(disph_v4d, V4_SEL, V4_SQRT, V4_SHAPE, zero4, KT, KD, tax, tay, taz, tdu, tdv,  \
+               tdz, tvs);                                                                     \
+    V4_INTO2(ax, tax, +=);                                                                    \
+    V4_INTO2(ay, tay, +=);                                                                    \
+    V4_INTO2(az, taz, +=);                                                                    \
+    V4_INTO2(du, tdu, +=);                                                                    \
+    if (AV) V4_INTO2(dv, tdv, +=);                                                            \
+    if (ZDIV) V4_INTO2(dvz, tdz, +=);                                                         \
+    V4_MAX_INTO2(vsig, tvs);                                                                  \
+  }                                                                                           \
+  for (; m < nl; m += 2) {                                                                    \
+    FORCE_BODY2(KT, KD)                                                                       \
+  }                                                                                           \
+  }
+#endif
 #else
 #define FORCE_LOOP(KT, KD)                                                                     \
   for (int m = 0; m < nl; m += DISPH_LANES)                                                   \
@@ -166,8 +230,9 @@ static int force_list(const disph_cand *b, double x0, double y0, double z0, doub
     }
 #endif
 
-static inline int force_one(const fdata *fd, const disph_cand *b, size_t k, int self, fout *o,
-                            flist *l, const int GRADH, const int AV, const int ZDIV) {
+static inline __attribute__((always_inline)) int force_one(const fdata *fd, const disph_cand *b, size_t k, int self, fout *o,
+                            flist *l, const int GRADH, const int AV, const int ZDIV,
+                            const int WIDE) {
   const double *xi = fd->pos + 3 * k, *vi = fd->vel + 3 * k, *restrict vel = fd->vel;
   int nreal;
   const int nl = force_list(b, xi[0], xi[1], xi[2], fd->H2[k], self, l, &nreal);
@@ -189,7 +254,14 @@ static inline int force_one(const fdata *fd, const disph_cand *b, size_t k, int 
          vsig[DISPH_LANES];
   for (int q = 0; q < DISPH_LANES; q++) vsig[q] = 2.0 * ci;
 #endif
-  DISPH_KERNEL_DISPATCH(fd->ktype, fd->dim, FORCE_LOOP);
+#ifdef DISPH_WIDE_FORCES
+  const disph_v4d zero4 = {0.0, 0.0, 0.0, 0.0};
+  if (WIDE) DISPH_KERNEL_DISPATCH(fd->ktype, fd->dim, FORCE_LOOP4);
+  else
+#else
+  (void)WIDE;
+#endif
+    DISPH_KERNEL_DISPATCH(fd->ktype, fd->dim, FORCE_LOOP);
   o->acc[3 * k] = ax[0] + ax[1];
   o->acc[3 * k + 1] = ay[0] + ay[1];
   o->acc[3 * k + 2] = az[0] + az[1];
@@ -200,21 +272,28 @@ static inline int force_one(const fdata *fd, const disph_cand *b, size_t k, int 
   return 0;
 }
 
-#define FORCE_VARIANT(name, G, A, Z)                                                          \
+#define FORCE_VARIANT(name, G, A, Z, W)                                                       \
   static int name(const fdata *f, const disph_cand *b, size_t k, int self, fout *o,         \
                   flist *l) {                                                                 \
-    return force_one(f, b, k, self, o, l, G, A, Z);                                           \
+    return force_one(f, b, k, self, o, l, G, A, Z, W);                                        \
   }
-FORCE_VARIANT(force_gradh_av, 1, 1, 0)
-FORCE_VARIANT(force_gradh, 1, 0, 0)
-/* grad-h with a number-density h: the pair factor f_ij = 1 - G_i / B_j */
-FORCE_VARIANT(force_gradhn_av, 2, 1, 0)
-FORCE_VARIANT(force_gradhn, 2, 0, 0)
-FORCE_VARIANT(force_avg_av, 0, 1, 0)
-FORCE_VARIANT(force_avg, 0, 0, 0)
-/* an evolved weight without grad-h also needs div v with grad W(h_i) alone */
-FORCE_VARIANT(force_avg_av_zdiv, 0, 1, 1)
-FORCE_VARIANT(force_avg_zdiv, 0, 0, 1)
+#define FORCE_VARIANTS(SFX, ATTR, W)                                                             \
+  ATTR FORCE_VARIANT(force_gradh_av##SFX, 1, 1, 0, W)                                            \
+  ATTR FORCE_VARIANT(force_gradh##SFX, 1, 0, 0, W)                                               \
+  /* grad-h with a number-density h: the pair factor f_ij = 1 - G_i / B_j */                 \
+  ATTR FORCE_VARIANT(force_gradhn_av##SFX, 2, 1, 0, W)                                           \
+  ATTR FORCE_VARIANT(force_gradhn##SFX, 2, 0, 0, W)                                              \
+  ATTR FORCE_VARIANT(force_avg_av##SFX, 0, 1, 0, W)                                              \
+  ATTR FORCE_VARIANT(force_avg##SFX, 0, 0, 0, W)                                                 \
+  /* an evolved weight without grad-h also needs div v with grad W(h_i) alone */             \
+  ATTR FORCE_VARIANT(force_avg_av_zdiv##SFX, 0, 1, 1, W)                                         \
+  ATTR FORCE_VARIANT(force_avg_zdiv##SFX, 0, 0, 1, W)
+FORCE_VARIANTS(, , 0)
+#ifdef DISPH_WIDE_FORCES
+/* the same loops compiled for AVX2 (VEX encoding, 16 named registers for
+ * fewer spills): the same operations, so the same bits */
+FORCE_VARIANTS(_avx2, __attribute__((target("avx2"))), 1)
+#endif
 
 /* What the leaves of one force pass share. */
 typedef struct fpass {
@@ -331,6 +410,13 @@ int disph_forces_run(disph_ctx *ctx) {
          : gradh ? (av ? force_gradh_av : force_gradh)
          : vr    ? (av ? force_avg_av_zdiv : force_avg_zdiv)
                  : (av ? force_avg_av : force_avg);
+#ifdef DISPH_WIDE_FORCES
+  if (disph_scan_get_level() >= 1)
+    P.fn = gradhn  ? (av ? force_gradhn_av_avx2 : force_gradhn_avx2)
+           : gradh ? (av ? force_gradh_av_avx2 : force_gradh_avx2)
+           : vr    ? (av ? force_avg_av_zdiv_avx2 : force_avg_zdiv_avx2)
+                   : (av ? force_avg_av_avx2 : force_avg_avx2);
+#endif
   P.g[0] = ctx->param[DISPH_PARAM_EXT_ACC_X];
   P.g[1] = dim > 1 ? ctx->param[DISPH_PARAM_EXT_ACC_Y] : 0;
   P.g[2] = dim > 2 ? ctx->param[DISPH_PARAM_EXT_ACC_Z] : 0;

@@ -94,6 +94,28 @@ __attribute__((target("avx512f"))) static void list_tail_wide(scratch *s, const 
     _mm512_mask_storeu_pd(s->r + m, ld, _mm512_sqrt_pd(_mm512_maskz_loadu_pd(ld, s->r + m)));
   }
 }
+
+/* The same four entries at a time with AVX2 (gathers of the weights, the
+ * padding's weight 0; the roots correctly rounded: the same bits). */
+__attribute__((target("avx2"))) static void list_tail4(scratch *s, const disph_cand *b,
+                                                       const double *sw) {
+  const int nl = s->nl, nlp = s->nlp;
+  int m = 0;
+  for (; m + 4 <= nl; m += 4) {
+    const int *ix = s->ix + m;
+    s->w[m] = b->a[ix[0]], s->w[m + 1] = b->a[ix[1]], s->w[m + 2] = b->a[ix[2]],
+    s->w[m + 3] = b->a[ix[3]];
+    if (sw)
+      s->w2[m] = sw[b->j[ix[0]]], s->w2[m + 1] = sw[b->j[ix[1]]], s->w2[m + 2] = sw[b->j[ix[2]]],
+      s->w2[m + 3] = sw[b->j[ix[3]]];
+    _mm256_storeu_pd(s->r + m, _mm256_sqrt_pd(_mm256_loadu_pd(s->r + m)));
+  }
+  for (; m < nlp; m++) {
+    s->w[m] = m < nl ? b->a[s->ix[m]] : 0.0;
+    if (sw) s->w2[m] = m < nl ? sw[b->j[s->ix[m]]] : 0.0;
+    s->r[m] = sqrt(s->r[m]);
+  }
+}
 #endif
 
 /* Neighbour list of the particle at xi within radius R from the candidates
@@ -118,6 +140,10 @@ static int build_list(scratch *s, const disph_cand *b, const double *xi, double 
 #ifdef DISPH_WIDE_LISTS
   if (disph_wide_sums == 2) {
     list_tail_wide(s, b, sw);
+    return 0;
+  }
+  if (disph_wide_sums == 1) {
+    list_tail4(s, b, sw);
     return 0;
   }
 #endif

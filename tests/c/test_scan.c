@@ -220,8 +220,12 @@ static void scans(int level) {
   }
 }
 
-/* a perturbed periodic lattice, density + forces: acc, dudt, h, rho */
-static void scene(double *out, size_t n, int side) {
+/* a perturbed periodic lattice, density + forces: acc, dudt, h, rho; cfg 0
+ * DISPH with number-density h and Balsara (the pair factor), 1 SSPH with the
+ * U-weighted h and the Wendland C2 kernel, 2 GDISPH without grad-h (each
+ * force loop form: the pair grad-h factor, grad-h, the averaged gradient) */
+#define NSCENE 3
+static void scene(double *out, size_t n, int side, int cfg) {
   disph_ctx *ctx = disph_ctx_create();
   double *pos = malloc(3 * n * sizeof *pos), *m = malloc(n * sizeof *m), *u = malloc(n * sizeof *u),
          *h = malloc(n * sizeof *h), *vel = malloc(3 * n * sizeof *vel);
@@ -238,7 +242,15 @@ static void scene(double *out, size_t n, int side) {
         m[p] = 1.0 / (double)n, u[p] = 1.0 + urand(&seed), h[p] = 1.2 / side;
       }
   disph_ctx_set_param(ctx, DISPH_PARAM_DIM, 3);
-  disph_ctx_set_param(ctx, DISPH_PARAM_AV_BALSARA, 1);
+  disph_ctx_set_param(ctx, DISPH_PARAM_AV_BALSARA, cfg == 0);
+  if (cfg == 1) {
+    disph_ctx_set_param(ctx, DISPH_PARAM_SCHEME, DISPH_SCHEME_SSPH);
+    disph_ctx_set_param(ctx, DISPH_PARAM_H_WEIGHT, 0);
+    disph_ctx_set_param(ctx, DISPH_PARAM_KERNEL, DISPH_KERNEL_WENDLAND_C2);
+  } else if (cfg == 2) {
+    disph_ctx_set_param(ctx, DISPH_PARAM_SCHEME, DISPH_SCHEME_GDISPH);
+    disph_ctx_set_param(ctx, DISPH_PARAM_GRADH, 0);
+  }
   for (int d = 0; d < 3; d++) {
     disph_ctx_set_param(ctx, DISPH_PARAM_PERIODIC_X + d, 1);
     disph_ctx_set_param(ctx, DISPH_PARAM_BOX_MIN_X + d, 0.0);
@@ -259,26 +271,31 @@ static void scene(double *out, size_t n, int side) {
 int main(void) {
   const int def = disph_scan_get_level();
   const int side = 14;
-  const size_t n = (size_t)side * side * side;
-  double *ref = malloc(6 * n * sizeof *ref), *got = malloc(6 * n * sizeof *got);
-  scene(ref, n, side);
+  const size_t n = (size_t)side * side * side, sz = NSCENE * 6 * n;
+  double *ref = malloc(sz * sizeof *ref), *got = malloc(sz * sizeof *got);
+  for (int c = 0; c < NSCENE; c++) scene(ref + 6 * n * c, n, side, c);
   for (int level = 0; level <= 2; level++) {
     const int set = disph_scan_set_level(level);
     printf("scan level %d requested, %d available\n", level, set);
     if (set != level) continue;
     scans(level);
     boxes(level);
-    scene(got, n, side);
-    CHECK(!memcmp(ref, got, 6 * n * sizeof *ref), "level %d: the scene differs from level %d",
-          level, def);
+    for (int c = 0; c < NSCENE; c++) {
+      scene(got + 6 * n * c, n, side, c);
+      CHECK(!memcmp(ref + 6 * n * c, got + 6 * n * c, 6 * n * sizeof *ref),
+            "level %d: scene %d differs from level %d", level, c, def);
+    }
   }
   disph_scan_set_level(def);
   /* without the compaction of the candidates: the same bits */
   const disph_cand_compact_fn keep = disph_cand_compact;
   disph_cand_compact = keep_all;
-  scene(got, n, side);
+  for (int c = 0; c < NSCENE; c++) {
+    scene(got + 6 * n * c, n, side, c);
+    CHECK(!memcmp(ref + 6 * n * c, got + 6 * n * c, 6 * n * sizeof *ref),
+          "scene %d differs without the compaction", c);
+  }
   disph_cand_compact = keep;
-  CHECK(!memcmp(ref, got, 6 * n * sizeof *ref), "the scene differs without the compaction");
   free(ref), free(got);
   return TEST_SUMMARY("test_scan");
 }

@@ -17,6 +17,7 @@
 #include "bench_common.h"
 
 int main(int argc, char **argv) {
+  printf("# %s\n", disph_build_info()); /* which loops ran (the simd field) */
   int maxside = argc > 1 ? atoi(argv[1]) : 128;
   for (int side = 32; side <= maxside; side *= 2) {
     const size_t n = (size_t)side * side * side;

@@ -106,6 +106,7 @@ static int cmp(const void *a, const void *b) {
 }
 
 int main(int argc, char **argv) {
+  printf("# %s\n", disph_build_info()); /* which loops ran (the simd field) */
   if (argc > 2 && !strcmp(argv[1], "--memory")) {
     const int side = atoi(argv[2]);
     gas g = make_gas(side, side, side, 1.0 / side);

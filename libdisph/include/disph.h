@@ -441,8 +441,10 @@ DISPH_API const char *disph_version_string(void);
 /** disph_abi_version() : DISPH_ABI_VERSION of the library loaded; compare it
  *  with the macro your code was compiled against.  Since 0.1 */
 DISPH_API int disph_abi_version(void);
-/** disph_build_info() : compiler, flags and OpenMP state of this build,
- *  static storage.  Since 0.1 */
+/** disph_build_info() : compiler, flags and OpenMP state of this build, and
+ *  ("simd portable", "avx2", "avx2+avx512f") the instruction set of the loops
+ *  chosen for this CPU when the library was loaded (every choice gives the
+ *  same bits), static storage.  Since 0.1 (simd: since 0.3) */
 DISPH_API const char *disph_build_info(void);
 
 /* ---- Status ------------------------------------------------------------- */

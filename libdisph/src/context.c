@@ -311,8 +311,17 @@ DISPH_API int disph_abi_version(void) { return DISPH_ABI_VERSION; }
 #define DISPH_CC_STR "unknown compiler"
 #endif
 
+/* one static string per instruction-set level (the loops chosen when the
+ * library was loaded, disph_scan_get_level) */
+#define BUILD_INFO(SIMD)                                                                     \
+  "libdisph " STR(DISPH_VERSION_MAJOR) "." STR(DISPH_VERSION_MINOR) "." STR(                 \
+      DISPH_VERSION_PATCH) "; cc " DISPH_CC_STR "; flags " DISPH_BUILD_FLAGS "; " DISPH_OMP_STR \
+                           "; simd " SIMD "; git " DISPH_GIT_HASH
 DISPH_API const char *disph_build_info(void) {
-  return "libdisph " STR(DISPH_VERSION_MAJOR) "." STR(DISPH_VERSION_MINOR) "." STR(
-      DISPH_VERSION_PATCH) "; cc " DISPH_CC_STR "; flags " DISPH_BUILD_FLAGS "; " DISPH_OMP_STR
-                           "; git " DISPH_GIT_HASH;
+  switch (disph_simd_level()) {
+  case 1: return BUILD_INFO("avx2");
+  case 2: return BUILD_INFO("avx2+avx512f");
+  case 3: return BUILD_INFO("avx512f");
+  default: return BUILD_INFO("portable");
+  }
 }

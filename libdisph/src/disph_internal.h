@@ -313,6 +313,9 @@ int disph_scan_set_level(int level);
  * with the same bits as two lanes (0): set with the scan level (>= 1) */
 extern int disph_wide_sums;
 int disph_scan_get_level(void);
+/* what disph_build_info names: 0 portable (SSE2 lanes or scalar), 1 AVX2,
+ * 2 AVX2 with AVX-512F lists, compaction and sums, 3 AVX-512F scans too */
+int disph_simd_level(void);
 
 /* Squared distance from point x to the (shifted) box of range r; unused
  * axes are 0 for particles and boxes alike. */

@@ -520,6 +520,11 @@ int disph_scan_set_level(int level) {
 
 int disph_scan_get_level(void) { return scan_level; }
 
+int disph_simd_level(void) {
+  if (scan_level == 2) return 3;
+  return scan_level == 1 ? (disph_wide_sums == 2 ? 2 : 1) : 0;
+}
+
 #ifdef DISPH_X86_DISPATCH
 /* AVX2 by default: on the Xeon (Sapphire Rapids) this was tuned on, the
  * AVX-512 scans ran the full step ~7% slower than the AVX2 ones (a lower

@@ -82,6 +82,15 @@ static void test_static(void) {
   CHECK(bi && strlen(bi) > 0, "build info empty");
   CHECK(bi && (strstr(bi, "openmp") || strstr(bi, "OpenMP")), "build info does not state OpenMP: %s",
         bi ? bi : "");
+  /* the instruction set of the loops in use, as the scan level says */
+  {
+    extern int disph_simd_level(void); /* internal (scan.c); the test links the static library */
+    const char *want[4] = {"; simd portable;", "; simd avx2;", "; simd avx2+avx512f;",
+                           "; simd avx512f;"};
+    const int lv = disph_simd_level();
+    CHECK(lv >= 0 && lv <= 3 && bi && strstr(bi, want[lv]), "build info '%s' vs simd level %d",
+          bi ? bi : "", lv);
+  }
 
   const char *st[8];
   for (int c = 0; c < 8; c++) {

@@ -254,15 +254,10 @@ static void update_boxes(disph_ctx *ctx, int with_box) {
 
 void disph_cells_refresh_h(disph_ctx *ctx) { update_boxes(ctx, 0); }
 
-/* After a drift without a re-sort: the per-axis copies and every cell's box
- * and hmax from the current positions (the tree stays valid, its boxes only
- * looser than a fresh build's). */
-void disph_cells_refresh_pos(disph_ctx *ctx) {
-  const size_t n = ctx->n;
-  for (size_t k = 0; k < n; k++)
-    ctx->px[k] = ctx->pos[3 * k], ctx->py[k] = ctx->pos[3 * k + 1], ctx->pz[k] = ctx->pos[3 * k + 2];
-  update_boxes(ctx, 1);
-}
+/* After a drift without a re-sort: every cell's box and hmax from the
+ * current positions (the tree stays valid, its boxes only looser than a
+ * fresh build's). */
+void disph_cells_refresh_pos(disph_ctx *ctx) { update_boxes(ctx, 1); }
 
 void disph_cells_free(disph_tree *t) {
   free(t->cells);
@@ -329,8 +324,8 @@ static int cells_build(disph_ctx *ctx) {
    * is gathered into one scratch buffer (room for the widest, 3 doubles a
    * particle) and copied back, one array at a time: the re-sort holds one
    * array's worth of extra memory, not a second copy of the state.  The
-   * scratch (and the per-axis copies) are allocated before anything moves,
-   * so that running out of memory leaves the state as it was. */
+   * scratch is allocated before anything moves, so that running out of
+   * memory leaves the state as it was. */
   const int keep = ctx->nactive > 0;
   /* every double array of the field table (fields.h): state always,
    * results only when kept */
@@ -351,19 +346,6 @@ static int cells_build(disph_ctx *ctx) {
   /* the scratch (3 doubles a particle) holds order, the int arrays and the
    * active marks (a division by zero here fails the build) */
   enum { SCRATCH_FITS = 1 / ((NI + 1) * 4 + 1 <= 3 * 8) };
-  double *pa[3] = {ctx->px, ctx->py, ctx->pz};
-  int fail = 0, newpa[3] = {0, 0, 0};
-  for (int d = 0; d < 3; d++)
-    if (!pa[d]) {
-      pa[d] = disph_malloc(n * sizeof(double));
-      newpa[d] = 1;
-      fail |= !pa[d];
-    }
-  if (fail) {
-    for (int d = 0; d < 3; d++)
-      if (newpa[d]) free(pa[d]);
-    return disph_ctx_seterr(ctx, DISPH_ERR_NOMEM, "out of memory sorting particles (n = %zu)", n);
-  }
   {
     const int *restrict pm = perm;
     /* the int arrays (order, and rank from it; flags, material) and the
@@ -394,13 +376,6 @@ static int cells_build(disph_ctx *ctx) {
           ctx->active[k] = ac[k];
         }
       }
-    }
-    const double *restrict p0 = ctx->pos;
-    double *restrict x = pa[0], *restrict y = pa[1], *restrict z = pa[2];
-#pragma omp parallel for num_threads(nt) schedule(static)
-    for (size_t k = 0; k < n; k++) {
-      const size_t q = (size_t)pm[k];
-      x[k] = p0[3 * q], y[k] = p0[3 * q + 1], z[k] = p0[3 * q + 2];
     }
     /* the double arrays that move, in groups of at most 3 components (one
      * 3-vector, or up to three scalars), each gathered into its part of the
@@ -441,7 +416,6 @@ static int cells_build(disph_ctx *ctx) {
       }
     }
   }
-  ctx->px = pa[0], ctx->py = pa[1], ctx->pz = pa[2];
   if (!keep) ctx->have_density = ctx->have_forces = 0;
   int rc;
 
@@ -596,6 +570,18 @@ static void cand_pad(disph_cand *b, int n) {
   b->n = n;
 }
 
+/* a[m] of the particles [st, st+cnt): aux, or without it (2h)^2 as the
+ * force pass computed it (4 h h) */
+static void cand_aux(const disph_ctx *ctx, const double *aux, int st, int cnt,
+                     double *restrict a) {
+  if (aux) {
+    memcpy(a, aux + st, (size_t)cnt * sizeof *a);
+  } else {
+    const double *restrict h = ctx->h + st;
+    for (int m = 0; m < cnt; m++) a[m] = 4.0 * h[m] * h[m];
+  }
+}
+
 int disph_cand_fill(const disph_ctx *ctx, disph_cand *b, const disph_range *rng, int nr,
                     const double lo[3], const double hi[3], double R, int use_reach,
                     const double *aux) {
@@ -615,34 +601,17 @@ int disph_cand_fill(const disph_ctx *ctx, disph_cand *b, const disph_range *rng,
     if (!(d2 < Rc * Rc)) continue;
     const int cnt = rg->count, st = rg->start;
     const double sx = rg->shift[0], sy = rg->shift[1], sz = rg->shift[2];
-    const double *restrict px = ctx->px + st, *restrict py = ctx->py + st,
-                           *restrict pz = ctx->pz + st, *restrict pa = aux + st;
+    const double *restrict p = ctx->pos + 3 * (size_t)st;
     double *restrict x = b->x + n, *restrict y = b->y + n, *restrict z = b->z + n,
                      *restrict ba = b->a + n;
     int *restrict j = b->j + n;
-    int m = 0;
-#ifdef DISPH_SIMD
-    for (; m + 2 <= cnt; m += 2) {
-      disph_v2d vx, vy, vz, va;
-      DISPH_V2_LOAD(vx, px + m);
-      DISPH_V2_LOAD(vy, py + m);
-      DISPH_V2_LOAD(vz, pz + m);
-      DISPH_V2_LOAD(va, pa + m);
-      vx += sx, vy += sy, vz += sz;
-      DISPH_V2_STORE(x + m, vx);
-      DISPH_V2_STORE(y + m, vy);
-      DISPH_V2_STORE(z + m, vz);
-      DISPH_V2_STORE(ba + m, va);
-      j[m] = st + m, j[m + 1] = st + m + 1;
-    }
-#endif
-    for (; m < cnt; m++) {
-      x[m] = px[m] + sx;
-      y[m] = py[m] + sy;
-      z[m] = pz[m] + sz;
-      ba[m] = pa[m];
+    for (int m = 0; m < cnt; m++) {
+      x[m] = p[3 * m] + sx;
+      y[m] = p[3 * m + 1] + sy;
+      z[m] = p[3 * m + 2] + sz;
       j[m] = st + m;
     }
+    cand_aux(ctx, aux, st, cnt, ba);
     n += cnt;
   }
   /* Keep only the candidates nearer to [lo, hi] than R (with use_reach:
@@ -674,9 +643,10 @@ int disph_cand_append(const disph_ctx *ctx, disph_cand *b, int start, int count,
   if (cand_reserve(b, b->n + count)) return -1;
   for (int m = 0; m < count; m++) {
     const int k = start + m, e = b->n + m;
-    b->x[e] = ctx->px[k], b->y[e] = ctx->py[k], b->z[e] = ctx->pz[k];
-    b->a[e] = aux[k];
+    b->x[e] = ctx->pos[3 * (size_t)k], b->y[e] = ctx->pos[3 * (size_t)k + 1],
+    b->z[e] = ctx->pos[3 * (size_t)k + 2];
     b->j[e] = k;
   }
+  cand_aux(ctx, aux, start, count, b->a + b->n);
   return 0;
 }

@@ -137,7 +137,7 @@ void *disph_ws_take(disph_ctx *ctx, int slot, size_t bytes) {
 
 void disph_ctx_free_state(disph_ctx *ctx) {
   for (int s = 0; s < 2; s++) free(ctx->ws[s]), ctx->ws[s] = NULL, ctx->ws_cap[s] = 0;
-  void *arrays[] = {ctx->px, ctx->py, ctx->pz, ctx->order, ctx->rank, ctx->active};
+  void *arrays[] = {ctx->order, ctx->rank, ctx->active};
   for (size_t i = 0; i < sizeof arrays / sizeof arrays[0]; i++) free(arrays[i]);
 #define FREE_D(m, nc, id, name, kind, check, need, fill) free(ctx->m);
 #define FREE_I(m, id, name, kind) free(ctx->m);

@@ -91,7 +91,6 @@ struct disph_ctx {
   size_t n;
   int *order;   /* order[k] = caller index of sorted particle k */
   int *rank;    /* rank[i]  = sorted position of caller particle i */
-  double *px, *py, *pz; /* positions again, one array per axis (pair loops) */
   unsigned char *active; /* 1 if computed this pass */
   size_t nactive;        /* 0 = all */
   /* the per-particle arrays of fields.h: state (pos, vel, mass, u, h, Z,
@@ -226,7 +225,8 @@ typedef struct disph_cand {
 void disph_cand_free(disph_cand *b);
 /* Fill b (replacing its content) with the particles of the ranges whose
  * shifted box is closer to [lo, hi] than max(R, use_reach ? reach : 0);
- * a[m] = aux[j]; padded (see above).  Returns 0, or -1 when out of memory. */
+ * a[m] = aux[j] (aux NULL: (2h_j)^2, computed as 4 h_j h_j); padded (see
+ * above).  Returns 0, or -1 when out of memory. */
 int disph_cand_fill(const disph_ctx *ctx, disph_cand *b, const disph_range *rng, int nr,
                     const double lo[3], const double hi[3], double R, int use_reach,
                     const double *aux);
@@ -324,18 +324,6 @@ static inline double disph_range_dist2(const disph_range *r, const double *x) {
     d2 += g * g;
   }
   return d2;
-}
-
-/* Squared distances from (sx, sy, sz) to the particles [start, start+count)
- * into r2 (contiguous per-axis arrays, so the loop vectorises). */
-static inline void disph_dist2_run(const disph_ctx *ctx, int start, int count, double sx, double sy,
-                                   double sz, double *restrict r2) {
-  const double *restrict x = ctx->px + start, *restrict y = ctx->py + start,
-                         *restrict z = ctx->pz + start;
-  for (int m = 0; m < count; m++) {
-    const double dx = sx - x[m], dy = sy - y[m], dz = sz - z[m];
-    r2[m] = dx * dx + dy * dy + dz * dz;
-  }
 }
 
 /* density.c, forces.c */

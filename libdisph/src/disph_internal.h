@@ -348,7 +348,7 @@ int disph_forces_run(disph_ctx *ctx);
 typedef struct disph_ngb_loop {
   double margin;
   int use_reach;
-  const double *aux; /* the per-particle value the candidates carry (a) */
+  const double *aux; /* the per-particle value the candidates carry (a; NULL: (2h)^2) */
   size_t tls_size;
   void *user;
   void (*visit)(void *user, int k);
@@ -362,9 +362,10 @@ int disph_ngb_run(const disph_ctx *ctx, const disph_ngb_loop *loop);
  * per-particle force coefficients, which the shared pair loops combine) and
  * its per-particle hooks. */
 typedef struct disph_coeffs {
-  /* a_i = - sum_j (A_i B_j gi + C_i D_j gj),  du_i/dt = A_i sum_j B_j v_ij.gi */
-  double *A, *B, *C, *D;
-  double *E; /* C / B, for the pair grad-h factor of a number-density h */
+  /* a_i = - sum_j (A_i B_j gi + C_i D_j gj),  du_i/dt = A_i sum_j B_j v_ij.gi
+   * (the force pass holds B and D of every particle, and computes A and C of
+   * a particle again when it sums that particle's pairs) */
+  double A, B, C, D;
 } disph_coeffs;
 typedef struct disph_scheme_def {
   const char *name;
@@ -377,7 +378,8 @@ typedef struct disph_scheme_def {
   /* P and cs come from the particles' EOS (eos.c) after finalise_density;
    * eos_derivs: also P/rho and the log-derivatives of P (+ P_REF > 0) */
   int uses_eos, eos_derivs;
-  /* force coefficients of particle k */
+  /* force coefficients of particle k (a function of its state and density
+   * outputs alone: called more than once per pass, it gives the same bits) */
   void (*force_coeffs)(const disph_ctx *ctx, size_t k, disph_coeffs *c);
   /* the field Q (energy density q) of particle k is S_k times this */
   double (*q_per_S)(const disph_ctx *ctx, size_t k);

@@ -30,8 +30,12 @@
 /* What the pair loop reads of a particle: one array per quantity (a run of
  * eight neighbours shares a cache line in each). */
 typedef struct fdata {
-  const double *pos, *vel, *H2, *i2h, *nrm; /* 1/(2h), sigma/(2h)^(D+1): dW/dr = nrm w'(r i2h) */
-  const double *A, *B, *C, *D, *E, *G, *cs, *rho, *F, *mass;
+  const double *pos, *vel, *h, *i2h, *nrm; /* 1/(2h), sigma/(2h)^(D+1): dW/dr = nrm w'(r i2h) */
+  const double *B, *D, *G, *cs, *rho, *F, *mass;
+  /* A_i, C_i (and E_i = C_i / B_i) of the particle whose pairs are summed:
+   * its coefficients again (the same bits as the setup's) */
+  const disph_ctx *ctx;
+  void (*coeffs)(const disph_ctx *ctx, size_t k, disph_coeffs *c);
   int ktype, dim;
   double alpha, beta;
 } fdata;
@@ -170,14 +174,17 @@ static inline int force_one(const fdata *fd, const disph_cand *b, size_t k, int 
                             flist *l, const int GRADH, const int AV, const int ZDIV) {
   const double *xi = fd->pos + 3 * k, *vi = fd->vel + 3 * k, *restrict vel = fd->vel;
   int nreal;
-  const int nl = force_list(b, xi[0], xi[1], xi[2], fd->H2[k], self, l, &nreal);
+  disph_coeffs cf;
+  fd->coeffs(fd->ctx, k, &cf);
+  const double Hi2 = 4.0 * fd->h[k] * fd->h[k]; /* (2h_i)^2 */
+  const int nl = force_list(b, xi[0], xi[1], xi[2], Hi2, self, l, &nreal);
   if (nl < 0) return -1;
   const double *restrict bx = b->x, *restrict by = b->y, *restrict bz = b->z;
   const int *restrict bj = b->j;
   const double xs = xi[0], ys = xi[1], zs = xi[2], vxi = vi[0], vyi = vi[1], vzi = vi[2];
   const double i2hi = fd->i2h[k], nrmi = fd->nrm[k];
-  const double Ai = fd->A[k], Ci = fd->C[k], ci = fd->cs[k], rhoi = fd->rho[k], Fi = fd->F[k];
-  const double Ei = GRADH == 2 ? fd->E[k] : 0.0, Gi = GRADH == 2 ? fd->G[k] : 0.0;
+  const double Ai = cf.A, Ci = cf.C, ci = fd->cs[k], rhoi = fd->rho[k], Fi = fd->F[k];
+  const double Ei = GRADH == 2 ? cf.C / cf.B : 0.0, Gi = GRADH == 2 ? fd->G[k] : 0.0;
   const double half_alpha = 0.5 * fd->alpha, beta = fd->beta;
 #ifdef DISPH_SIMD
   const disph_v2d zero = DISPH_V2_SET1(0.0);
@@ -286,10 +293,11 @@ int disph_forces_run(disph_ctx *ctx) {
   if (avsw) fd.alpha = 1.0; /* alpha_i enters through F' = alpha_i F_i */
   const int av = fd.alpha > 0;
   const int gradhn = gradh && disph_ctx_ipar(ctx, DISPH_PARAM_H_WEIGHT) == DISPH_H_WEIGHT_NUMBER;
-  /* the coefficient buffer: H2, A, B, C, D, 1/(2h), the gradient norm, and
-   * E (a number-density h with grad-h) and alpha F (a viscosity switch) only
-   * when used */
-  const size_t nbuf = 7 + (gradhn ? 1 : 0) + (avsw ? 1 : 0);
+  /* the coefficient buffer: B, D, 1/(2h), the gradient norm, and alpha F (a
+   * viscosity switch) only when used: what the pair terms read of a
+   * neighbour (A, C, C / B of the particle itself and (2h)^2 are computed
+   * again where needed) */
+  const size_t nbuf = 4 + (avsw ? 1 : 0);
   const int ew = sch->end_forces != NULL; /* the scheme reads the hydrodynamic du/dt */
   /* in the context's pass buffer (kept between passes): the coefficients,
    * then the hydrodynamic du/dt */
@@ -305,10 +313,10 @@ int disph_forces_run(disph_ctx *ctx) {
   fout o;
   o.acc = ctx->acc, o.dudt = ctx->dudt, o.vsig = ctx->vsig, o.duh = duh;
   double *dt = ctx->dt;
-  double *H2 = buf, *i2h = buf + 5 * n, *nrm = buf + 6 * n;
-  disph_coeffs cf = {buf + n, buf + 2 * n, buf + 3 * n, buf + 4 * n, gradhn ? buf + 7 * n : NULL};
-  fd.pos = ctx->pos, fd.vel = ctx->vel, fd.H2 = H2, fd.i2h = i2h, fd.nrm = nrm;
-  fd.A = cf.A, fd.B = cf.B, fd.C = cf.C, fd.D = cf.D, fd.E = cf.E, fd.G = ctx->G;
+  double *B = buf, *D = buf + n, *i2h = buf + 2 * n, *nrm = buf + 3 * n;
+  fd.pos = ctx->pos, fd.vel = ctx->vel, fd.h = ctx->h, fd.i2h = i2h, fd.nrm = nrm;
+  fd.B = B, fd.D = D, fd.G = ctx->G;
+  fd.ctx = ctx, fd.coeffs = sch->force_coeffs;
   fd.cs = ctx->cs, fd.rho = ctx->rho, fd.F = ctx->balsara, fd.mass = ctx->mass;
   double *Fa = avsw ? buf + (nbuf - 1) * n : NULL; /* alpha_i F_i with a switch */
   if (Fa) fd.F = Fa;
@@ -319,11 +327,11 @@ int disph_forces_run(disph_ctx *ctx) {
     const double ih = 0.5 / ctx->h[k];
     double nr = kd.sigma * ih;
     for (int d = 0; d < dim; d++) nr *= ih;
-    H2[k] = 4.0 * ctx->h[k] * ctx->h[k];
     i2h[k] = ih;
     nrm[k] = nr;
+    disph_coeffs cf;
     sch->force_coeffs(ctx, k, &cf);
-    if (gradhn) cf.E[k] = cf.C[k] / cf.B[k];
+    B[k] = cf.B, D[k] = cf.D;
     if (Fa) Fa[k] = ctx->alpha[k] * ctx->balsara[k];
   }
   const int vr = sch->needs_vrate;
@@ -342,7 +350,7 @@ int disph_forces_run(disph_ctx *ctx) {
   memset(&lp, 0, sizeof lp);
   lp.margin = 1.0;
   lp.use_reach = 1;
-  lp.aux = H2;
+  lp.aux = NULL; /* the candidates carry (2h)^2 */
   lp.tls_size = sizeof(flist);
   lp.user = &P;
   lp.visit = NULL; /* inactive particles keep their outputs in place */

@@ -29,10 +29,10 @@ static void disph_finalise_density(disph_ctx *ctx, size_t k) {
 static void disph_force_coeffs(const disph_ctx *ctx, size_t k, disph_coeffs *c) {
   const double gm1u = (ctx->param[DISPH_PARAM_GAMMA] - 1.0) * ctx->u[k];
   const double U = ctx->mass[k] * ctx->u[k];
-  c->A[k] = gm1u * ctx->f[k] / ctx->S[k];
-  c->B[k] = U;
-  c->C[k] = gm1u;
-  c->D[k] = U * ctx->f[k] / ctx->S[k];
+  c->A = gm1u * ctx->f[k] / ctx->S[k];
+  c->B = U;
+  c->C = gm1u;
+  c->D = U * ctx->f[k] / ctx->S[k];
 }
 
 static double disph_q_per_S(const disph_ctx *ctx, size_t k) {

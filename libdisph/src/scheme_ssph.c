@@ -19,10 +19,10 @@ static void ssph_finalise_density(disph_ctx *ctx, size_t k) { ctx->rho[k] = ctx-
 
 static void ssph_force_coeffs(const disph_ctx *ctx, size_t k, disph_coeffs *c) {
   const double pr = ctx->f[k] * ctx->P[k] / (ctx->rho[k] * ctx->rho[k]);
-  c->A[k] = pr;
-  c->B[k] = ctx->mass[k];
-  c->C[k] = 1.0;
-  c->D[k] = ctx->mass[k] * pr;
+  c->A = pr;
+  c->B = ctx->mass[k];
+  c->C = 1.0;
+  c->D = ctx->mass[k] * pr;
 }
 
 static double ssph_q_per_S(const disph_ctx *ctx, size_t k) { return ctx->u[k]; } /* q = rho u */

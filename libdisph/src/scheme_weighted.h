@@ -34,10 +34,10 @@ static inline void weighted_finalise_density(disph_ctx *ctx, size_t k) {
 static inline void weighted_force_coeffs(const disph_ctx *ctx, size_t k, disph_coeffs *c) {
   const double pr = ctx->prho[k];
   const double y = ctx->S[k], Z = ctx->Z[k], m = ctx->mass[k];
-  c->A[k] = pr * ctx->f[k] / y;
-  c->B[k] = Z;
-  c->C[k] = Z / m;
-  c->D[k] = m * pr * ctx->f[k] / y;
+  c->A = pr * ctx->f[k] / y;
+  c->B = Z;
+  c->C = Z / m;
+  c->D = m * pr * ctx->f[k] / y;
 }
 
 /* the field Q = rho u (ideal gas: P / (g-1)) = U y / x */

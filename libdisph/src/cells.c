@@ -307,23 +307,24 @@ static int cells_build(disph_ctx *ctx) {
       ks.scale[d] = (double)(1u << KEY_BITS) / (0.5 * b - 0.5 * a);
     }
   }
-  /* in the context's pass buffer (kept between calls): the keys, the
-   * permutation, and 3 doubles a particle that first hold the sort's second
-   * key and index arrays, then the re-sort's scratch (below) */
-  uint64_t *key = disph_ws_take(ctx, DISPH_WS_PASS, 5 * n * sizeof(double));
+  /* in the context's pass buffer (kept between calls), 28 bytes a particle
+   * (no more than the force pass's coefficients): the keys, 2 doubles a
+   * particle that first hold the sort's second key and index arrays, then
+   * the re-sort's scratch (below), and the permutation */
+  uint64_t *key = disph_ws_take(ctx, DISPH_WS_PASS, n * (3 * sizeof(double) + sizeof(int)));
   if (!key) return disph_ctx_seterr(ctx, DISPH_ERR_NOMEM, "out of memory sorting particles (n = %zu)", n);
-  int *perm = (int *)(key + n);
-  double *scr = (double *)(key + 2 * n);
+  double *scr = (double *)(key + n);
+  int *perm = (int *)(scr + 2 * n);
   const int bits = KEY_BITS * dim;
   if (sorted_keys(ctx, &ks, key, perm, (uint64_t *)scr, (int *)(scr + n), n, bits, nt))
     return disph_ctx_seterr(ctx, DISPH_ERR_NOMEM, "out of memory sorting particles (n = %zu)", n);
   /* Apply the permutation (perm maps new -> old internal index) to the
    * particle state.  Results follow the particles only if some of them will
    * survive the next pass (an active subset or caller-set ghost values);
-   * otherwise every result is recomputed and is not worth moving.  Each array
-   * is gathered into one scratch buffer (room for the widest, 3 doubles a
-   * particle) and copied back, one array at a time: the re-sort holds one
-   * array's worth of extra memory, not a second copy of the state.  The
+   * otherwise every result is recomputed and is not worth moving.  The
+   * arrays are gathered into one scratch buffer (2 doubles a particle) and
+   * copied back, two components at a time: the re-sort holds that much
+   * extra memory, not a second copy of the state.  The
    * scratch is allocated before anything moves, so that running out of
    * memory leaves the state as it was. */
   const int keep = ctx->nactive > 0;
@@ -343,9 +344,9 @@ static int cells_build(disph_ctx *ctx) {
 #undef LIST_I
   };
   enum { NI = sizeof iarr / sizeof iarr[0] };
-  /* the scratch (3 doubles a particle) holds order, the int arrays and the
+  /* the scratch (2 doubles a particle) holds order, the int arrays and the
    * active marks (a division by zero here fails the build) */
-  enum { SCRATCH_FITS = 1 / ((NI + 1) * 4 + 1 <= 3 * 8) };
+  enum { SCRATCH_FITS = 1 / ((NI + 1) * 4 + 1 <= 2 * 8) };
   {
     const int *restrict pm = perm;
     /* the int arrays (order, and rank from it; flags, material) and the
@@ -377,19 +378,19 @@ static int cells_build(disph_ctx *ctx) {
         }
       }
     }
-    /* the double arrays that move, in groups of at most 3 components (one
-     * 3-vector, or up to three scalars), each gathered into its part of the
-     * scratch and then copied back */
-    int i = 0;
+    /* the double arrays that move, two components (columns) at a time,
+     * each column gathered into its half of the scratch and then copied back
+     * (a column of a 3-vector alone changes, so the copy back in place is
+     * safe) */
+    int i = 0, c0 = 0; /* the next column: component c0 of arr[i] */
     while (i < NA) {
-      double *ga[3];
-      int gc[3], ng = 0, width = 0;
-      for (; i < NA; i++) {
+      double *ga[2];
+      int gc[2], go[2], ng = 0;
+      for (; i < NA && ng < 2; i++, c0 = 0) {
         double *a = *arr[i].a;
         if (!a || !(keep || arr[i].state)) continue;
-        if (width + arr[i].nc > 3) break;
-        ga[ng] = a, gc[ng] = arr[i].nc, ng++;
-        width += arr[i].nc;
+        for (; c0 < arr[i].nc && ng < 2; c0++) ga[ng] = a, gc[ng] = arr[i].nc, go[ng] = c0, ng++;
+        if (c0 < arr[i].nc) break; /* the rest of arr[i] in the next group */
       }
       if (ng == 0) continue;
 #pragma omp parallel num_threads(nt)
@@ -397,22 +398,11 @@ static int cells_build(disph_ctx *ctx) {
 #pragma omp for schedule(static)
         for (size_t k = 0; k < n; k++) {
           const size_t q = (size_t)pm[k];
-          double *restrict seg = scr;
-          for (int g = 0; g < ng; g++) {
-            const size_t nc = (size_t)gc[g];
-            for (size_t c = 0; c < nc; c++) seg[nc * k + c] = ga[g][nc * q + c];
-            seg += nc * n;
-          }
+          for (int g = 0; g < ng; g++) scr[(size_t)g * n + k] = ga[g][(size_t)gc[g] * q + go[g]];
         }
 #pragma omp for schedule(static)
-        for (size_t k = 0; k < n; k++) {
-          const double *restrict seg = scr;
-          for (int g = 0; g < ng; g++) {
-            const size_t nc = (size_t)gc[g];
-            for (size_t c = 0; c < nc; c++) ga[g][nc * k + c] = seg[nc * k + c];
-            seg += nc * n;
-          }
-        }
+        for (size_t k = 0; k < n; k++)
+          for (int g = 0; g < ng; g++) ga[g][(size_t)gc[g] * k + go[g]] = scr[(size_t)g * n + k];
       }
     }
   }

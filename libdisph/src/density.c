@@ -541,8 +541,8 @@ static int dens_leaf(void *user, void *tls, const disph_cand *lb, const disph_ce
     }
     op->h[k] = h;
     op->S[k] = norm * X;
-    op->f[k] = gradh && !hnum ? (double)dim * X / Y : 1.0;
-    op->G[k] = G;
+    if (op->f) op->f[k] = gradh && !hnum ? (double)dim * X / Y : 1.0; /* absent: 1 */
+    if (op->G) op->G[k] = G;                                          /* absent: 0 */
     op->nngb[k] = cnt;
     if (p->divcurl) {
       double dc[4];
@@ -583,7 +583,8 @@ static int dens_bad(const disph_ctx *ctx, const void *user, const double *aux, s
   return !(isfinite(ctx->S[k]) && isfinite(ctx->rho[k]) && isfinite(ctx->P[k]) &&
            isfinite(ctx->cs[k]) && (!ctx->divv || isfinite(ctx->divv[k])) &&
            (!ctx->curlv || isfinite(ctx->curlv[k])) &&
-           isfinite(ctx->f[k]) && isfinite(ctx->G[k]) && isfinite(ctx->balsara[k]) &&
+           (!ctx->f || isfinite(ctx->f[k])) && (!ctx->G || isfinite(ctx->G[k])) &&
+           isfinite(ctx->balsara[k]) &&
            isfinite(ctx->h[k]));
 }
 
@@ -703,8 +704,10 @@ int disph_density_pass(disph_ctx *ctx, const disph_scheme_def *sch) {
     const size_t k = kbad;
     /* div v, curl v: absent (fields.h) without the Balsara factor or a switch */
     const double dvk = ctx->divv ? ctx->divv[k] : 0.0, cvk = ctx->curlv ? ctx->curlv[k] : 0.0;
+    /* f, G: absent where they are 1 and 0 (fields.h) */
+    const double fk = ctx->f ? ctx->f[k] : 1.0, Gk = ctx->G ? ctx->G[k] : 0.0;
     const double v[10] = {ctx->S[k], ctx->rho[k], ctx->P[k], ctx->cs[k], dvk,
-                          cvk, ctx->f[k], ctx->G[k], ctx->balsara[k], ctx->h[k]};
+                          cvk, fk, Gk, ctx->balsara[k], ctx->h[k]};
     static const char *const what[10] = {"smoothed sum", "density", "pressure", "sound speed",
                                          "velocity divergence", "velocity curl",
                                          "grad-h factor f", "grad-h term G", "Balsara factor",

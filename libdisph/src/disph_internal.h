@@ -414,6 +414,8 @@ size_t disph_first_bad(const disph_ctx *ctx,
  * id, or an optional array of fields.h not allocated: it reads as its fill
  * value); the member holding it */
 double *disph_field_ptr(const disph_ctx *ctx, int field);
+/* what such a field reads as while its array is not allocated (fill) */
+double disph_field_fill(int field);
 double **disph_field_slot(disph_ctx *ctx, int field);
 /* Allocate the optional arrays of fields.h that the configuration of ctx
  * uses and are not yet allocated (each holding its fill value); DISPH_OK or

@@ -21,14 +21,18 @@
  *          only while the configuration uses it: WEIGHT (a scheme with an
  *          evolved weight, gdisph and disph_eos), SWITCH (a viscosity
  *          switch), CULLEN (the Cullen & Dehnen switch), DIVCURL (div v and
- *          curl v: the Balsara factor in 2D / 3D, or a switch).  Such an array is
+ *          curl v: the Balsara factor in 2D / 3D, or a switch), GRADHF (the
+ *          grad-h factor f: grad-h with h from the formulation's weights;
+ *          otherwise every pass gives f = 1), GRADHG (the pair grad-h term
+ *          G: grad-h with a number-density h; otherwise G = 0).  Such an array is
  *          NULL until needed (disph_fields_ensure at every compute call, or
  *          a write that allocates it: set_field, ghost unpack), and a NULL
  *          array reads as `fill` everywhere (get_field, checkpoints, ghost
  *          records): the value it holds from its allocation until written.
  *          Once allocated it stays (changing the configuration back keeps
  *          its values, as before).
- *   fill   that value (eu, ev: the ideal gas's 1 until a density pass)
+ *   fill   that value (eu, ev: the ideal gas's 1 until a density pass; f: 1,
+ *          the value every pass gives it where it is not needed)
  * DISPH_INT_ARRAYS(X): X(member, field id, name, kind) -- int32 state.
  */
 #ifndef DISPH_FIELDS_H
@@ -46,7 +50,7 @@
   X(S, 1, DISPH_FIELD_Q, "q", DENS, POSITIVE, ALWAYS, 0.0)                \
   X(P, 1, DISPH_FIELD_P, "p", DENS, POSITIVE, ALWAYS, 0.0)                \
   X(cs, 1, DISPH_FIELD_CS, "cs", DENS, POSITIVE, ALWAYS, 0.0)             \
-  X(f, 1, DISPH_FIELD_GRADH, "gradh", DENS, POSITIVE, ALWAYS, 0.0)        \
+  X(f, 1, DISPH_FIELD_GRADH, "gradh", DENS, POSITIVE, GRADHF, 1.0)        \
   X(nngb, 1, DISPH_FIELD_NNGB, "nngb", DENS, NOSET, ALWAYS, 0.0)          \
   X(vsig, 1, DISPH_FIELD_VSIG, "vsig", FORCE, NOSET, ALWAYS, 0.0)         \
   X(dt, 1, DISPH_FIELD_DT, "dt", FORCE, NOSET, ALWAYS, 0.0)               \
@@ -54,7 +58,7 @@
   X(divv, 1, DISPH_FIELD_DIVV, "divv", DENS, NOSET, DIVCURL, 0.0)          \
   X(curlv, 1, DISPH_FIELD_CURLV, "curlv", DENS, NOSET, DIVCURL, 0.0)       \
   X(Z, 1, DISPH_FIELD_Z, "z", STATE, POSITIVE, WEIGHT, 0.0)               \
-  X(G, 1, DISPH_FIELD_GRADH_G, "gradh_g", DENS, FINITE, ALWAYS, 0.0)      \
+  X(G, 1, DISPH_FIELD_GRADH_G, "gradh_g", DENS, FINITE, GRADHG, 0.0)      \
   X(alpha, 1, DISPH_FIELD_ALPHA, "alpha", STATE, FINITE, SWITCH, 0.0)
 
 /* internal arrays (no field id) */
@@ -76,7 +80,15 @@
   X(mat, DISPH_FIELD_MATERIAL, "material", STATE)
 
 /* the `need` column */
-enum { DISPH_NEED_ALWAYS = 0, DISPH_NEED_WEIGHT, DISPH_NEED_SWITCH, DISPH_NEED_CULLEN, DISPH_NEED_DIVCURL };
+enum {
+  DISPH_NEED_ALWAYS = 0,
+  DISPH_NEED_WEIGHT,
+  DISPH_NEED_SWITCH,
+  DISPH_NEED_CULLEN,
+  DISPH_NEED_DIVCURL,
+  DISPH_NEED_GRADHF,
+  DISPH_NEED_GRADHG
+};
 
 /* Counts, checked against DISPH_NFIELD in context.c. */
 #define DISPH_COUNT_I(m, id, name, kind) +1

@@ -161,8 +161,9 @@ DISPH_API int disph_ghost_pack(const disph_ctx *ctx_c, int pass, size_t nidx, co
         *o++ = ctx->S[k] * sch->q_per_S(ctx, k);
       } else {
         const int nc = ncomp(f[i]);
-        const double *src = disph_field_ptr(ctx, f[i]); /* NULL: not allocated, zeros */
-        for (int c = 0; c < nc; c++) *o++ = src ? src[(size_t)nc * k + c] : 0.0;
+        const double *src = disph_field_ptr(ctx, f[i]); /* NULL: not allocated, its fill */
+        const double fv = disph_field_fill(f[i]);
+        for (int c = 0; c < nc; c++) *o++ = src ? src[(size_t)nc * k + c] : fv;
       }
     }
   }
@@ -332,11 +333,27 @@ DISPH_API int disph_ghost_unpack(disph_ctx *ctx, int pass, size_t nidx, const si
     has_rho |= f[i] == DISPH_FIELD_RHO || f[i] == DISPH_FIELD_P;
     has_h |= f[i] == DISPH_FIELD_H;
   }
-  /* the arrays written (and those the scheme's hooks read), before any write */
+  /* the arrays written (and those the scheme's hooks read), before any
+   * write: an optional one (fields.h) only if a record holds another value
+   * than its fill */
   if ((rc = disph_fields_ensure(ctx))) return rc;
-  for (int i = 0; i < nf && !rc; i++)
-    if (f[i] != DISPH_FIELD_MATERIAL && f[i] != DISPH_FIELD_Q)
-      rc = disph_array_alloc(ctx, disph_field_slot(ctx, f[i]));
+  {
+    size_t off = 0;
+    for (int i = 0; i < nf && !rc; i++) {
+      const int nc = ncomp(f[i]);
+      if (f[i] != DISPH_FIELD_MATERIAL && f[i] != DISPH_FIELD_Q && !disph_field_ptr(ctx, f[i])) {
+        const double fv = disph_field_fill(f[i]);
+        int other = 0;
+        for (size_t a = 0; a < nidx && !other; a++)
+          for (int c = 0; c < nc && !other; c++) {
+            if (nc == 3 && c >= ctx->dim) continue;
+            other = !same_bits(buf[a * rs + off + (size_t)c], fv);
+          }
+        if (other) rc = disph_array_alloc(ctx, disph_field_slot(ctx, f[i]));
+      }
+      off += (size_t)nc;
+    }
+  }
   if (!rc && has_rho) rc = disph_array_alloc(ctx, &ctx->prho);
   if (rc) return rc;
   for (size_t a = 0; a < nidx; a++) {
@@ -350,8 +367,9 @@ DISPH_API int disph_ghost_unpack(disph_ctx *ctx, int pass, size_t nidx, const si
       } else if (f[i] == DISPH_FIELD_Q) {
         q = *o++; /* stored as S, after Z */
       } else {
-        double *dst = disph_field_ptr(ctx, f[i]);
-        for (int c = 0; c < nc; c++, o++) dst[(size_t)nc * k + c] = (nc == 3 && c >= ctx->dim) ? 0.0 : *o;
+        double *dst = disph_field_ptr(ctx, f[i]); /* NULL: every record holds its fill */
+        for (int c = 0; c < nc; c++, o++)
+          if (dst) dst[(size_t)nc * k + c] = (nc == 3 && c >= ctx->dim) ? 0.0 : *o;
       }
     }
     if (has_q) ctx->S[k] = q / sch->q_per_S(ctx, k);

@@ -99,6 +99,11 @@ static int needed(const disph_ctx *ctx, int need) {
   case DISPH_NEED_DIVCURL: /* the density pass's divcurl */
     return sw != DISPH_AV_SWITCH_NONE ||
            (disph_ctx_ipar(ctx, DISPH_PARAM_AV_BALSARA) && disph_ctx_ipar(ctx, DISPH_PARAM_DIM) >= 2);
+  case DISPH_NEED_GRADHF: /* f != 1: grad-h, h from the formulation's weights */
+  case DISPH_NEED_GRADHG: /* G != 0: grad-h, a number-density h */
+    return disph_ctx_ipar(ctx, DISPH_PARAM_GRADH) &&
+           (disph_ctx_ipar(ctx, DISPH_PARAM_H_WEIGHT) == DISPH_H_WEIGHT_NUMBER) ==
+               (need == DISPH_NEED_GRADHG);
   default: return 1;
   }
 }
@@ -147,7 +152,7 @@ static int is_double_field(int field) {
 }
 
 /* What an unallocated public double field reads as (fields.h, fill) */
-static double field_fill(int field) {
+double disph_field_fill(int field) {
   switch (field) {
 #define CASE_FILL(m, nc, id, name, kind, check, need, fill) \
   case id: return fill;
@@ -447,7 +452,7 @@ DISPH_API int disph_get_field(const disph_ctx *ctx_c, int field, size_t n, doubl
   const double *src = disph_field_ptr(ctx, field);
   const int is_q = field == DISPH_FIELD_Q;
   const int all = is_state_field(field) || ctx->nactive == 0;
-  const double fill = field_fill(field); /* an array not allocated (fields.h) */
+  const double fill = disph_field_fill(field); /* an array not allocated (fields.h) */
   for (size_t k = 0; k < n; k++) {
     if (!all && !ctx->active[k]) continue;
     const size_t i = (size_t)ctx->order[k];

@@ -27,12 +27,13 @@ static void disph_finalise_density(disph_ctx *ctx, size_t k) {
 }
 
 static void disph_force_coeffs(const disph_ctx *ctx, size_t k, disph_coeffs *c) {
+  const double f = ctx->f ? ctx->f[k] : 1.0; /* absent where it is 1 (fields.h) */
   const double gm1u = (ctx->param[DISPH_PARAM_GAMMA] - 1.0) * ctx->u[k];
   const double U = ctx->mass[k] * ctx->u[k];
-  c->A = gm1u * ctx->f[k] / ctx->S[k];
+  c->A = gm1u * f / ctx->S[k];
   c->B = U;
   c->C = gm1u;
-  c->D = U * ctx->f[k] / ctx->S[k];
+  c->D = U * f / ctx->S[k];
 }
 
 static double disph_q_per_S(const disph_ctx *ctx, size_t k) {

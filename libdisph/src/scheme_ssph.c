@@ -18,7 +18,8 @@ static int ssph_prepare(disph_ctx *ctx) { return disph_eos_check(ctx, 0, "ssph")
 static void ssph_finalise_density(disph_ctx *ctx, size_t k) { ctx->rho[k] = ctx->S[k]; }
 
 static void ssph_force_coeffs(const disph_ctx *ctx, size_t k, disph_coeffs *c) {
-  const double pr = ctx->f[k] * ctx->P[k] / (ctx->rho[k] * ctx->rho[k]);
+  const double f = ctx->f ? ctx->f[k] : 1.0; /* absent where it is 1 (fields.h) */
+  const double pr = f * ctx->P[k] / (ctx->rho[k] * ctx->rho[k]);
   c->A = pr;
   c->B = ctx->mass[k];
   c->C = 1.0;

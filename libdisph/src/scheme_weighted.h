@@ -32,12 +32,13 @@ static inline void weighted_finalise_density(disph_ctx *ctx, size_t k) {
 }
 
 static inline void weighted_force_coeffs(const disph_ctx *ctx, size_t k, disph_coeffs *c) {
+  const double f = ctx->f ? ctx->f[k] : 1.0; /* absent where it is 1 (fields.h) */
   const double pr = ctx->prho[k];
   const double y = ctx->S[k], Z = ctx->Z[k], m = ctx->mass[k];
-  c->A = pr * ctx->f[k] / y;
+  c->A = pr * f / y;
   c->B = Z;
   c->C = Z / m;
-  c->D = m * pr * ctx->f[k] / y;
+  c->D = m * pr * f / y;
 }
 
 /* the field Q = rho u (ideal gas: P / (g-1)) = U y / x */

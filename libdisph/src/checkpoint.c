@@ -96,7 +96,12 @@ DISPH_API int disph_checkpoint_save(const disph_ctx *ctx_c, void *buf, size_t si
   memcpy(p, &s, sizeof s), p += sizeof s;
   /* an optional array not allocated (fields.h) is saved as its fill value */
 #define PUT_D(m, nc, id, name, kind, check, need, fill)                      \
-  if (ctx->m) {                                                              \
+  if (DISPH_NEED_##need == DISPH_NEED_DERIVED) { /* dt, as get_field gives it */ \
+    for (size_t k = 0; k < n; k++) {                                         \
+      const double dv = disph_courant_dt(ctx, k);                            \
+      memcpy(p + k * sizeof dv, &dv, sizeof dv);                             \
+    }                                                                        \
+  } else if (ctx->m) {                                                       \
     memcpy(p, ctx->m, (size_t)(nc) * n * sizeof(double));                   \
   } else {                                                                   \
     const double fv = (fill);                                                \
@@ -174,10 +179,11 @@ DISPH_API int disph_checkpoint_load(disph_ctx *ctx, const void *buf, size_t size
     tmp.box_lo[d] = s.box_lo[d], tmp.box_len[d] = s.box_len[d], tmp.periodic[d] = s.periodic[d];
   int fail = 0;
   /* an optional array (fields.h) that the loaded configuration does not use
-   * and that holds only its fill value stays unallocated */
+   * and that holds only its fill value stays unallocated; a derived one (dt)
+   * is never held */
 #define GET_D(m, nc, id, name, kind, check, need, fill)                                     \
-  if (DISPH_NEED_##need == DISPH_NEED_ALWAYS ||                                 \
-      !all_fill(p, (size_t)(nc) * n, (fill))) {                                 \
+  if (DISPH_NEED_##need != DISPH_NEED_DERIVED &&                                \
+      (DISPH_NEED_##need == DISPH_NEED_ALWAYS || !all_fill(p, (size_t)(nc) * n, (fill)))) { \
     if ((tmp.m = disph_malloc((size_t)(nc) * n * sizeof(double))))              \
       memcpy(tmp.m, p, (size_t)(nc) * n * sizeof(double));                     \
     else                                                                        \

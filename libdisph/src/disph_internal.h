@@ -4,6 +4,8 @@
 
 #include <stddef.h>
 #include <stdint.h>
+#include <float.h>
+#include <stdlib.h>
 
 #include "disph.h"
 #include "fields.h"
@@ -324,6 +326,16 @@ static inline double disph_range_dist2(const disph_range *r, const double *x) {
     d2 += g * g;
   }
   return d2;
+}
+
+/* The Courant step of particle k from the last force pass, CFL 2h/vsig
+ * (DBL_MAX at vsig = 0: no Courant limit), as that pass computed it: the
+ * field dt is derived on read, not held (h and vsig keep their values, and
+ * CFL its value, until the next force pass: a change to any of them
+ * invalidates the forces first) */
+static inline double disph_courant_dt(const disph_ctx *ctx, size_t k) {
+  const double vs = ctx->vsig[k];
+  return vs > 0 ? ctx->param[DISPH_PARAM_CFL] * 2.0 * ctx->h[k] / vs : DBL_MAX;
 }
 
 /* density.c, forces.c */

@@ -31,6 +31,9 @@
  *          records): the value it holds from its allocation until written.
  *          Once allocated it stays (changing the configuration back keeps
  *          its values, as before).
+ *          DERIVED: never held, its values computed where read (dt, the
+ *          Courant step CFL 2h/vsig from h and vsig: disph_courant_dt; in
+ *          checkpoints and ghost records as computed, ignored when loaded)
  *   fill   that value (eu, ev: the ideal gas's 1 until a density pass; f: 1,
  *          the value every pass gives it where it is not needed)
  * DISPH_INT_ARRAYS(X): X(member, field id, name, kind) -- int32 state.
@@ -53,7 +56,7 @@
   X(f, 1, DISPH_FIELD_GRADH, "gradh", DENS, POSITIVE, GRADHF, 1.0)        \
   X(nngb, 1, DISPH_FIELD_NNGB, "nngb", DENS, NOSET, ALWAYS, 0.0)          \
   X(vsig, 1, DISPH_FIELD_VSIG, "vsig", FORCE, NOSET, ALWAYS, 0.0)         \
-  X(dt, 1, DISPH_FIELD_DT, "dt", FORCE, NOSET, ALWAYS, 0.0)               \
+  X(dt, 1, DISPH_FIELD_DT, "dt", FORCE, NOSET, DERIVED, 0.0)              \
   X(balsara, 1, DISPH_FIELD_BALSARA, "balsara", DENS, FINITE, ALWAYS, 0.0) \
   X(divv, 1, DISPH_FIELD_DIVV, "divv", DENS, NOSET, DIVCURL, 0.0)          \
   X(curlv, 1, DISPH_FIELD_CURLV, "curlv", DENS, NOSET, DIVCURL, 0.0)       \
@@ -87,7 +90,8 @@ enum {
   DISPH_NEED_CULLEN,
   DISPH_NEED_DIVCURL,
   DISPH_NEED_GRADHF,
-  DISPH_NEED_GRADHG
+  DISPH_NEED_GRADHG,
+  DISPH_NEED_DERIVED
 };
 
 /* Counts, checked against DISPH_NFIELD in context.c. */

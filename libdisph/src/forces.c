@@ -228,8 +228,7 @@ typedef struct fpass {
   const disph_ctx *ctx;
   fdata fd;
   fout o;
-  double *dt;
-  double g[3], cfl;
+  double g[3];
   int (*fn)(const fdata *, const disph_cand *, size_t, int, fout *, flist *);
 } fpass;
 
@@ -257,22 +256,22 @@ static int force_leaf(void *user, void *tls, const disph_cand *cb, const disph_c
       if (p->fn(&p->fd, cb, (size_t)k, cb->n + (k - ls), o, tls)) return -1;
       for (int d = 0; d < 3; d++) o->acc[3 * (size_t)k + d] += p->g[d];
     }
-    /* vsig = 0 (a zero sound speed, e.g. a callback EOS or a stiffened gas
-     * in tension, and no approaching neighbour): no Courant limit, written
-     * as DBL_MAX rather than inf (never DISPH_OK with a non-finite output;
-     * found by tests/fuzz) */
-    p->dt[k] = o->vsig[k] > 0 ? p->cfl * 2.0 * ctx->h[k] / o->vsig[k] : DBL_MAX;
+    /* the Courant step CFL 2h/vsig is derived from h and vsig where read
+     * (disph_courant_dt; vsig = 0, a zero sound speed, e.g. a callback EOS
+     * or a stiffened gas in tension, and no approaching neighbour: no
+     * Courant limit, DBL_MAX rather than inf, never DISPH_OK with a
+     * non-finite output; found by tests/fuzz) */
   }
   return 0;
 }
 
 /* a non-finite output of active particle k */
-static int force_bad(const disph_ctx *ctx, const void *user, const double *dt, size_t k) {
-  (void)ctx;
+static int force_bad(const disph_ctx *ctx, const void *user, const double *aux, size_t k) {
+  (void)aux;
   const fout *o = user;
   const double *a = o->acc + 3 * k;
   return !(isfinite(a[0]) && isfinite(a[1]) && isfinite(a[2]) && isfinite(o->dudt[k]) &&
-           o->vsig[k] >= 0 && isfinite(o->vsig[k]) && isfinite(dt[k]));
+           o->vsig[k] >= 0 && isfinite(o->vsig[k]) && isfinite(disph_courant_dt(ctx, k)));
 }
 
 int disph_forces_run(disph_ctx *ctx) {
@@ -312,7 +311,6 @@ int disph_forces_run(disph_ctx *ctx) {
   ctx->have_forces = 0;
   fout o;
   o.acc = ctx->acc, o.dudt = ctx->dudt, o.vsig = ctx->vsig, o.duh = duh;
-  double *dt = ctx->dt;
   double *B = buf, *D = buf + n, *i2h = buf + 2 * n, *nrm = buf + 3 * n;
   fd.pos = ctx->pos, fd.vel = ctx->vel, fd.h = ctx->h, fd.i2h = i2h, fd.nrm = nrm;
   fd.B = B, fd.D = D, fd.G = ctx->G;
@@ -342,10 +340,8 @@ int disph_forces_run(disph_ctx *ctx) {
   P.g[0] = ctx->param[DISPH_PARAM_EXT_ACC_X];
   P.g[1] = dim > 1 ? ctx->param[DISPH_PARAM_EXT_ACC_Y] : 0;
   P.g[2] = dim > 2 ? ctx->param[DISPH_PARAM_EXT_ACC_Z] : 0;
-  P.cfl = ctx->param[DISPH_PARAM_CFL];
   P.fd = fd;
   P.o = o;
-  P.dt = dt;
   disph_ngb_loop lp;
   memset(&lp, 0, sizeof lp);
   lp.margin = 1.0;
@@ -364,7 +360,7 @@ int disph_forces_run(disph_ctx *ctx) {
       if (ctx->active[k]) sch->end_forces(ctx, k, duh[k]);
   }
   /* never OK with a non-finite output: the first such particle is named */
-  const size_t kbad = disph_first_bad(ctx, force_bad, &o, dt);
+  const size_t kbad = disph_first_bad(ctx, force_bad, &o, NULL);
   if (kbad < n) {
     const size_t k = kbad;
     const double *a = o.acc + 3 * k;

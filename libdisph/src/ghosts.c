@@ -133,8 +133,11 @@ DISPH_API int disph_ghost_pack(const disph_ctx *ctx_c, int pass, size_t nidx, co
       const size_t k = (size_t)ctx->rank[idx[a]];
       double *o = buf + a * STATE_SIZE;
       *o++ = word;
-#define PACK_D(m, nc, id, name, kind, check, need, fill) \
-  for (int c = 0; c < (nc); c++) *o++ = ctx->m ? ctx->m[(size_t)(nc) * k + c] : (fill);
+#define PACK_D(m, nc, id, name, kind, check, need, fill)                                  \
+  for (int c = 0; c < (nc); c++)                                                          \
+    *o++ = DISPH_NEED_##need == DISPH_NEED_DERIVED ? disph_courant_dt(ctx, k)             \
+           : ctx->m                               ? ctx->m[(size_t)(nc) * k + c]          \
+                                                  : (fill);
 #define PACK_I(m, id, name, kind) *o++ = (double)ctx->m[k];
       DISPH_DOUBLE_ARRAYS(PACK_D)
       DISPH_INT_ARRAYS(PACK_I)
@@ -258,7 +261,7 @@ static int unpack_state(disph_ctx *ctx, size_t nidx, const size_t *idx, const do
   {
     size_t off = 1;
 #define ALLOC_D(m, nc, id, name, kind, check, need, fill)                      \
-  for (size_t a = 0; a < n && !rc && !ctx->m; a++)                             \
+  for (size_t a = 0; a < n && !rc && !ctx->m && DISPH_NEED_##need != DISPH_NEED_DERIVED; a++) \
     for (int c = 0; c < (nc); c++)                                             \
       if (!same_bits(buf[a * STATE_SIZE + off + (size_t)c], (fill))) {         \
         rc = disph_array_alloc(ctx, &ctx->m);                                  \

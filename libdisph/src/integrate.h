@@ -53,7 +53,7 @@ static inline double disph_particle_dt(const disph_ctx *ctx, const disph_scheme_
                                        size_t k, int *why) {
   const double cf = ctx->param[DISPH_PARAM_C_FORCE], ce = ctx->param[DISPH_PARAM_C_ENERGY];
   const double ufl = ctx->param[DISPH_PARAM_U_FLOOR];
-  double d = ctx->dt[k];
+  double d = disph_courant_dt(ctx, k);
   int w = 0;
   const double *a = ctx->acc + 3 * k;
   double amag = sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]);

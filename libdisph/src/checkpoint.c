@@ -101,6 +101,11 @@ DISPH_API int disph_checkpoint_save(const disph_ctx *ctx_c, void *buf, size_t si
       const double dv = disph_courant_dt(ctx, k);                            \
       memcpy(p + k * sizeof dv, &dv, sizeof dv);                             \
     }                                                                        \
+  } else if (!ctx->m && DISPH_NEED_##need == DISPH_NEED_EOSP) { /* P = (g-1) q */ \
+    for (size_t k = 0; k < n; k++) {                                         \
+      const double pv = disph_P(ctx, k);                                     \
+      memcpy(p + k * sizeof pv, &pv, sizeof pv);                             \
+    }                                                                        \
   } else if (ctx->m) {                                                       \
     memcpy(p, ctx->m, (size_t)(nc) * n * sizeof(double));                   \
   } else {                                                                   \
@@ -199,6 +204,21 @@ DISPH_API int disph_checkpoint_load(disph_ctx *ctx, const void *buf, size_t size
   DISPH_INT_ARRAYS(GET_I)
 #undef GET_D
 #undef GET_I
+  /* P of disph, where it is (gamma - 1) q throughout: not held (fields.h EOSP) */
+  if (!fail && tmp.P) {
+    const disph_scheme_def *sch = disph_scheme_get(disph_ctx_ipar(&tmp, DISPH_PARAM_SCHEME));
+    if (sch && !sch->uses_eos) {
+      double *P = tmp.P;
+      tmp.P = NULL;
+      size_t k = 0;
+      for (; k < n; k++) {
+        const double d = disph_P(&tmp, k);
+        if (memcmp(&d, &P[k], sizeof d)) break;
+      }
+      if (k < n) tmp.P = P;
+      else free(P);
+    }
+  }
   tmp.order = disph_malloc(n * sizeof(int));
   tmp.rank = disph_malloc(n * sizeof(int));
   tmp.active = disph_malloc(n);

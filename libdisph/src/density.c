@@ -580,7 +580,7 @@ static int dens_leaf(void *user, void *tls, const disph_cand *lb, const disph_ce
 /* a non-finite output of active particle k */
 static int dens_bad(const disph_ctx *ctx, const void *user, const double *aux, size_t k) {
   (void)user, (void)aux;
-  return !(isfinite(ctx->S[k]) && isfinite(ctx->rho[k]) && isfinite(ctx->P[k]) &&
+  return !(isfinite(ctx->S[k]) && isfinite(ctx->rho[k]) && isfinite(disph_P(ctx, k)) &&
            isfinite(ctx->cs[k]) && (!ctx->divv || isfinite(ctx->divv[k])) &&
            (!ctx->curlv || isfinite(ctx->curlv[k])) &&
            (!ctx->f || isfinite(ctx->f[k])) && (!ctx->G || isfinite(ctx->G[k])) &&
@@ -706,7 +706,7 @@ int disph_density_pass(disph_ctx *ctx, const disph_scheme_def *sch) {
     const double dvk = ctx->divv ? ctx->divv[k] : 0.0, cvk = ctx->curlv ? ctx->curlv[k] : 0.0;
     /* f, G: absent where they are 1 and 0 (fields.h) */
     const double fk = ctx->f ? ctx->f[k] : 1.0, Gk = ctx->G ? ctx->G[k] : 0.0;
-    const double v[10] = {ctx->S[k], ctx->rho[k], ctx->P[k], ctx->cs[k], dvk,
+    const double v[10] = {ctx->S[k], ctx->rho[k], disph_P(ctx, k), ctx->cs[k], dvk,
                           cvk, fk, Gk, ctx->balsara[k], ctx->h[k]};
     static const char *const what[10] = {"smoothed sum", "density", "pressure", "sound speed",
                                          "velocity divergence", "velocity curl",

@@ -338,6 +338,14 @@ static inline double disph_courant_dt(const disph_ctx *ctx, size_t k) {
   return vs > 0 ? ctx->param[DISPH_PARAM_CFL] * 2.0 * ctx->h[k] / vs : DBL_MAX;
 }
 
+/* The pressure of particle k: the array where held (fields.h need EOSP);
+ * absent (disph, whose density pass computes P = (gamma - 1) q and S = q),
+ * that expression, computed from S as the pass does it (a change of gamma
+ * or of S invalidates the density fields first) */
+static inline double disph_P(const disph_ctx *ctx, size_t k) {
+  return ctx->P ? ctx->P[k] : (ctx->param[DISPH_PARAM_GAMMA] - 1.0) * ctx->S[k];
+}
+
 /* density.c, forces.c */
 struct disph_scheme_def;
 /* restore_h: a failed pass restores h (0: the caller restores it itself) */

@@ -240,7 +240,7 @@ double disph_eos_prho(const disph_ctx *ctx, size_t k) {
     const double g = m->live_gamma ? ctx->param[DISPH_PARAM_GAMMA] : m->par[0];
     return (g - 1.0) * ctx->u[k];
   }
-  return ctx->P[k] / ctx->rho[k];
+  return disph_P(ctx, k) / ctx->rho[k];
 }
 
 /* Finish one state: floor, sound speed, P/rho and the log-derivatives. */

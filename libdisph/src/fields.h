@@ -31,6 +31,10 @@
  *          records): the value it holds from its allocation until written.
  *          Once allocated it stays (changing the configuration back keeps
  *          its values, as before).
+ *          EOSP (P: held for the schemes whose pressure comes from the EOS,
+ *          ssph, gdisph, disph_eos, or once written; for disph, whose pass
+ *          computes P = (gamma - 1) q, an absent P reads as that, computed
+ *          from S where read: disph_P, not as a fill value).
  *          DERIVED: never held, its values computed where read (dt, the
  *          Courant step CFL 2h/vsig from h and vsig: disph_courant_dt; in
  *          checkpoints and ghost records as computed, ignored when loaded)
@@ -51,7 +55,7 @@
   X(dudt, 1, DISPH_FIELD_DUDT, "dudt", FORCE, NOSET, ALWAYS, 0.0)         \
   X(rho, 1, DISPH_FIELD_RHO, "rho", DENS, POSITIVE, ALWAYS, 0.0)          \
   X(S, 1, DISPH_FIELD_Q, "q", DENS, POSITIVE, ALWAYS, 0.0)                \
-  X(P, 1, DISPH_FIELD_P, "p", DENS, POSITIVE, ALWAYS, 0.0)                \
+  X(P, 1, DISPH_FIELD_P, "p", DENS, POSITIVE, EOSP, 0.0)                  \
   X(cs, 1, DISPH_FIELD_CS, "cs", DENS, POSITIVE, ALWAYS, 0.0)             \
   X(f, 1, DISPH_FIELD_GRADH, "gradh", DENS, POSITIVE, GRADHF, 1.0)        \
   X(nngb, 1, DISPH_FIELD_NNGB, "nngb", DENS, NOSET, ALWAYS, 0.0)          \
@@ -91,7 +95,8 @@ enum {
   DISPH_NEED_DIVCURL,
   DISPH_NEED_GRADHF,
   DISPH_NEED_GRADHG,
-  DISPH_NEED_DERIVED
+  DISPH_NEED_DERIVED,
+  DISPH_NEED_EOSP
 };
 
 /* Counts, checked against DISPH_NFIELD in context.c. */

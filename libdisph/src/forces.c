@@ -373,7 +373,7 @@ int disph_forces_run(disph_ctx *ctx) {
                             "(%g, %g, %g), du/dt = %g; rho = %g, P = %g, h = %g, |v| "
                             "large or values beyond the double range?)",
                             ctx->order[k], bad, a[0], a[1], a[2], o.dudt[k], ctx->rho[k],
-                            ctx->P[k], ctx->h[k]);
+                            disph_P(ctx, k), ctx->h[k]);
   }
   return DISPH_OK;
 }

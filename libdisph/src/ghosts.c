@@ -137,6 +137,7 @@ DISPH_API int disph_ghost_pack(const disph_ctx *ctx_c, int pass, size_t nidx, co
   for (int c = 0; c < (nc); c++)                                                          \
     *o++ = DISPH_NEED_##need == DISPH_NEED_DERIVED ? disph_courant_dt(ctx, k)             \
            : ctx->m                               ? ctx->m[(size_t)(nc) * k + c]          \
+           : DISPH_NEED_##need == DISPH_NEED_EOSP ? disph_P(ctx, k)                       \
                                                   : (fill);
 #define PACK_I(m, id, name, kind) *o++ = (double)ctx->m[k];
       DISPH_DOUBLE_ARRAYS(PACK_D)
@@ -165,7 +166,7 @@ DISPH_API int disph_ghost_pack(const disph_ctx *ctx_c, int pass, size_t nidx, co
       } else {
         const int nc = ncomp(f[i]);
         const double *src = disph_field_ptr(ctx, f[i]); /* NULL: not allocated, its fill */
-        const double fv = disph_field_fill(f[i]);
+        const double fv = f[i] == DISPH_FIELD_P ? disph_P(ctx, k) : disph_field_fill(f[i]);
         for (int c = 0; c < nc; c++) *o++ = src ? src[(size_t)nc * k + c] : fv;
       }
     }
@@ -258,6 +259,7 @@ static int unpack_state(disph_ctx *ctx, size_t nidx, const size_t *idx, const do
   /* the optional arrays (fields.h) the records fill with other values than
    * their fill, and those the configuration uses, before anything is written */
   if ((rc = disph_fields_ensure(ctx))) return rc;
+  const int p_absent = !ctx->P;
   {
     size_t off = 1;
 #define ALLOC_D(m, nc, id, name, kind, check, need, fill)                      \
@@ -286,6 +288,17 @@ static int unpack_state(disph_ctx *ctx, size_t nidx, const size_t *idx, const do
   }
   for (size_t k = 0; k < n; k++) /* unused vector components are 0 */
     for (int c = ctx->dim; c < 3; c++) ctx->pos[3 * k + c] = ctx->vel[3 * k + c] = 0.0;
+  if (p_absent && ctx->P) { /* disph's P, (gamma - 1) q throughout: not held (fields.h EOSP) */
+    double *P = ctx->P;
+    ctx->P = NULL;
+    size_t k = 0;
+    for (; k < n; k++) {
+      const double d = disph_P(ctx, k);
+      if (!same_bits(d, P[k])) break;
+    }
+    if (k < n) ctx->P = P;
+    else free(P);
+  }
   const size_t na = ctx->nactive;
   ctx->nactive = 1; /* keep every result through the re-sort */
   rc = disph_cells_build(ctx);

@@ -100,6 +100,7 @@ static int needed(const disph_ctx *ctx, int need) {
     return sw != DISPH_AV_SWITCH_NONE ||
            (disph_ctx_ipar(ctx, DISPH_PARAM_AV_BALSARA) && disph_ctx_ipar(ctx, DISPH_PARAM_DIM) >= 2);
   case DISPH_NEED_DERIVED: return 0; /* never held */
+  case DISPH_NEED_EOSP: return sch && sch->uses_eos; /* else P = (gamma - 1) q: disph_P */
   case DISPH_NEED_GRADHF: /* f != 1: grad-h, h from the formulation's weights */
   case DISPH_NEED_GRADHG: /* G != 0: grad-h, a number-density h */
     return disph_ctx_ipar(ctx, DISPH_PARAM_GRADH) &&
@@ -457,8 +458,8 @@ DISPH_API int disph_get_field(const disph_ctx *ctx_c, int field, size_t n, doubl
   for (size_t k = 0; k < n; k++) {
     if (!all && !ctx->active[k]) continue;
     const size_t i = (size_t)ctx->order[k];
-    if (field == DISPH_FIELD_DT) { /* derived on read (fields.h) */
-      out[i] = disph_courant_dt(ctx, k);
+    if (field == DISPH_FIELD_DT || (field == DISPH_FIELD_P && !src)) { /* derived (fields.h) */
+      out[i] = field == DISPH_FIELD_DT ? disph_courant_dt(ctx, k) : disph_P(ctx, k);
       continue;
     }
     for (int c = 0; c < nc; c++) out[i * nc + c] = src ? src[k * nc + c] : fill;

@@ -21,7 +21,7 @@ static int disph_prepare(disph_ctx *ctx) { return disph_eos_check(ctx, 1, "disph
 
 static void disph_finalise_density(disph_ctx *ctx, size_t k) {
   const double g = ctx->param[DISPH_PARAM_GAMMA];
-  ctx->P[k] = (g - 1.0) * ctx->S[k];
+  if (ctx->P) ctx->P[k] = (g - 1.0) * ctx->S[k]; /* absent: read as this (disph_P) */
   ctx->rho[k] = ctx->S[k] / ctx->u[k];
   ctx->cs[k] = sqrt(g * (g - 1.0) * ctx->u[k]);
 }

@@ -98,7 +98,8 @@ struct disph_ctx {
   /* the per-particle arrays of fields.h: state (pos, vel, mass, u, h, Z,
    * flags), density-pass results (S = the smoothed sum rho, q or y; rho, P,
    * cs, f, G = the pair grad-h term of a number-density h, ...), force-pass
-   * results (acc, dudt, vsig, dt, dlnz = d ln dV/dt for the weight update) */
+   * results (acc, dudt, vsig, dlnz = d ln dV/dt for the weight update; dt
+   * is derived from h and vsig where read, and disph's P from S) */
 #define DISPH_DECL_D(m, nc, id, name, kind, check, need, fill) double *m;
 #define DISPH_DECL_I(m, id, name, kind) int32_t *m;
   DISPH_DOUBLE_ARRAYS(DISPH_DECL_D)
@@ -328,20 +329,24 @@ static inline double disph_range_dist2(const disph_range *r, const double *x) {
   return d2;
 }
 
-/* The Courant step of particle k from the last force pass, CFL 2h/vsig
- * (DBL_MAX at vsig = 0: no Courant limit), as that pass computed it: the
- * field dt is derived on read, not held (h and vsig keep their values, and
- * CFL its value, until the next force pass: a change to any of them
- * invalidates the forces first) */
+/* The Courant step of particle k, CFL 2h/vsig (DBL_MAX at vsig = 0: no
+ * Courant limit), the force pass's expression: the field dt is derived on
+ * read, not held.  While the forces are valid it gives the bits that pass
+ * would have stored for every particle it computed: their h and vsig, and
+ * CFL, change only through calls that invalidate the forces first (a
+ * density pass, set_field, set_param, a failed step's restore).  An
+ * inactive particle, never read by get_field, follows its current h. */
 static inline double disph_courant_dt(const disph_ctx *ctx, size_t k) {
   const double vs = ctx->vsig[k];
   return vs > 0 ? ctx->param[DISPH_PARAM_CFL] * 2.0 * ctx->h[k] / vs : DBL_MAX;
 }
 
 /* The pressure of particle k: the array where held (fields.h need EOSP);
- * absent (disph, whose density pass computes P = (gamma - 1) q and S = q),
- * that expression, computed from S as the pass does it (a change of gamma
- * or of S invalidates the density fields first) */
+ * absent (disph, whose density pass computes P = (gamma - 1) q from S = q),
+ * that expression, as the pass computes it: while the density is valid
+ * gamma and the S of every particle the pass computed are those it used
+ * (a change invalidates the density first).  An inactive particle, never
+ * read by get_field, follows its current S (set_field of q). */
 static inline double disph_P(const disph_ctx *ctx, size_t k) {
   return ctx->P ? ctx->P[k] : (ctx->param[DISPH_PARAM_GAMMA] - 1.0) * ctx->S[k];
 }

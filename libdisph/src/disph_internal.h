@@ -4,6 +4,8 @@
 
 #include <stddef.h>
 #include <stdint.h>
+#include <float.h>
+#include <stdlib.h>
 
 #include "disph.h"
 #include "fields.h"
@@ -91,13 +93,13 @@ struct disph_ctx {
   size_t n;
   int *order;   /* order[k] = caller index of sorted particle k */
   int *rank;    /* rank[i]  = sorted position of caller particle i */
-  double *px, *py, *pz; /* positions again, one array per axis (pair loops) */
   unsigned char *active; /* 1 if computed this pass */
   size_t nactive;        /* 0 = all */
   /* the per-particle arrays of fields.h: state (pos, vel, mass, u, h, Z,
    * flags), density-pass results (S = the smoothed sum rho, q or y; rho, P,
    * cs, f, G = the pair grad-h term of a number-density h, ...), force-pass
-   * results (acc, dudt, vsig, dt, dlnz = d ln dV/dt for the weight update) */
+   * results (acc, dudt, vsig, dlnz = d ln dV/dt for the weight update; dt
+   * is derived from h and vsig where read, and disph's P from S) */
 #define DISPH_DECL_D(m, nc, id, name, kind, check, need, fill) double *m;
 #define DISPH_DECL_I(m, id, name, kind) int32_t *m;
   DISPH_DOUBLE_ARRAYS(DISPH_DECL_D)
@@ -226,7 +228,8 @@ typedef struct disph_cand {
 void disph_cand_free(disph_cand *b);
 /* Fill b (replacing its content) with the particles of the ranges whose
  * shifted box is closer to [lo, hi] than max(R, use_reach ? reach : 0);
- * a[m] = aux[j]; padded (see above).  Returns 0, or -1 when out of memory. */
+ * a[m] = aux[j] (aux NULL: (2h_j)^2, computed as 4 h_j h_j); padded (see
+ * above).  Returns 0, or -1 when out of memory. */
 int disph_cand_fill(const disph_ctx *ctx, disph_cand *b, const disph_range *rng, int nr,
                     const double lo[3], const double hi[3], double R, int use_reach,
                     const double *aux);
@@ -329,16 +332,26 @@ static inline double disph_range_dist2(const disph_range *r, const double *x) {
   return d2;
 }
 
-/* Squared distances from (sx, sy, sz) to the particles [start, start+count)
- * into r2 (contiguous per-axis arrays, so the loop vectorises). */
-static inline void disph_dist2_run(const disph_ctx *ctx, int start, int count, double sx, double sy,
-                                   double sz, double *restrict r2) {
-  const double *restrict x = ctx->px + start, *restrict y = ctx->py + start,
-                         *restrict z = ctx->pz + start;
-  for (int m = 0; m < count; m++) {
-    const double dx = sx - x[m], dy = sy - y[m], dz = sz - z[m];
-    r2[m] = dx * dx + dy * dy + dz * dz;
-  }
+/* The Courant step of particle k, CFL 2h/vsig (DBL_MAX at vsig = 0: no
+ * Courant limit), the force pass's expression: the field dt is derived on
+ * read, not held.  While the forces are valid it gives the bits that pass
+ * would have stored for every particle it computed: their h and vsig, and
+ * CFL, change only through calls that invalidate the forces first (a
+ * density pass, set_field, set_param, a failed step's restore).  An
+ * inactive particle, never read by get_field, follows its current h. */
+static inline double disph_courant_dt(const disph_ctx *ctx, size_t k) {
+  const double vs = ctx->vsig[k];
+  return vs > 0 ? ctx->param[DISPH_PARAM_CFL] * 2.0 * ctx->h[k] / vs : DBL_MAX;
+}
+
+/* The pressure of particle k: the array where held (fields.h need EOSP);
+ * absent (disph, whose density pass computes P = (gamma - 1) q from S = q),
+ * that expression, as the pass computes it: while the density is valid
+ * gamma and the S of every particle the pass computed are those it used
+ * (a change invalidates the density first).  An inactive particle, never
+ * read by get_field, follows its current S (set_field of q). */
+static inline double disph_P(const disph_ctx *ctx, size_t k) {
+  return ctx->P ? ctx->P[k] : (ctx->param[DISPH_PARAM_GAMMA] - 1.0) * ctx->S[k];
 }
 
 /* density.c, forces.c */
@@ -363,7 +376,7 @@ int disph_forces_run(disph_ctx *ctx);
 typedef struct disph_ngb_loop {
   double margin;
   int use_reach;
-  const double *aux; /* the per-particle value the candidates carry (a) */
+  const double *aux; /* the per-particle value the candidates carry (a; NULL: (2h)^2) */
   size_t tls_size;
   void *user;
   void (*visit)(void *user, int k);
@@ -377,9 +390,10 @@ int disph_ngb_run(const disph_ctx *ctx, const disph_ngb_loop *loop);
  * per-particle force coefficients, which the shared pair loops combine) and
  * its per-particle hooks. */
 typedef struct disph_coeffs {
-  /* a_i = - sum_j (A_i B_j gi + C_i D_j gj),  du_i/dt = A_i sum_j B_j v_ij.gi */
-  double *A, *B, *C, *D;
-  double *E; /* C / B, for the pair grad-h factor of a number-density h */
+  /* a_i = - sum_j (A_i B_j gi + C_i D_j gj),  du_i/dt = A_i sum_j B_j v_ij.gi
+   * (the force pass holds B and D of every particle, and computes A and C of
+   * a particle again when it sums that particle's pairs) */
+  double A, B, C, D;
 } disph_coeffs;
 typedef struct disph_scheme_def {
   const char *name;
@@ -392,7 +406,8 @@ typedef struct disph_scheme_def {
   /* P and cs come from the particles' EOS (eos.c) after finalise_density;
    * eos_derivs: also P/rho and the log-derivatives of P (+ P_REF > 0) */
   int uses_eos, eos_derivs;
-  /* force coefficients of particle k */
+  /* force coefficients of particle k (a function of its state and density
+   * outputs alone: called more than once per pass, it gives the same bits) */
   void (*force_coeffs)(const disph_ctx *ctx, size_t k, disph_coeffs *c);
   /* the field Q (energy density q) of particle k is S_k times this */
   double (*q_per_S)(const disph_ctx *ctx, size_t k);
@@ -427,6 +442,8 @@ size_t disph_first_bad(const disph_ctx *ctx,
  * id, or an optional array of fields.h not allocated: it reads as its fill
  * value); the member holding it */
 double *disph_field_ptr(const disph_ctx *ctx, int field);
+/* what such a field reads as while its array is not allocated (fill) */
+double disph_field_fill(int field);
 double **disph_field_slot(disph_ctx *ctx, int field);
 /* Allocate the optional arrays of fields.h that the configuration of ctx
  * uses and are not yet allocated (each holding its fill value); DISPH_OK or

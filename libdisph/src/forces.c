@@ -35,8 +35,12 @@
 /* What the pair loop reads of a particle: one array per quantity (a run of
  * eight neighbours shares a cache line in each). */
 typedef struct fdata {
-  const double *pos, *vel, *H2, *i2h, *nrm; /* 1/(2h), sigma/(2h)^(D+1): dW/dr = nrm w'(r i2h) */
-  const double *A, *B, *C, *D, *E, *G, *cs, *rho, *F, *mass;
+  const double *pos, *vel, *h, *i2h, *nrm; /* 1/(2h), sigma/(2h)^(D+1): dW/dr = nrm w'(r i2h) */
+  const double *B, *D, *G, *cs, *rho, *F, *mass;
+  /* A_i, C_i (and E_i = C_i / B_i) of the particle whose pairs are summed:
+   * its coefficients again (the same bits as the setup's) */
+  const disph_ctx *ctx;
+  void (*coeffs)(const disph_ctx *ctx, size_t k, disph_coeffs *c);
   int ktype, dim;
   double alpha, beta;
 } fdata;
@@ -235,14 +239,17 @@ static inline __attribute__((always_inline)) int force_one(const fdata *fd, cons
                             const int WIDE) {
   const double *xi = fd->pos + 3 * k, *vi = fd->vel + 3 * k, *restrict vel = fd->vel;
   int nreal;
-  const int nl = force_list(b, xi[0], xi[1], xi[2], fd->H2[k], self, l, &nreal);
+  disph_coeffs cf;
+  fd->coeffs(fd->ctx, k, &cf);
+  const double Hi2 = 4.0 * fd->h[k] * fd->h[k]; /* (2h_i)^2 */
+  const int nl = force_list(b, xi[0], xi[1], xi[2], Hi2, self, l, &nreal);
   if (nl < 0) return -1;
   const double *restrict bx = b->x, *restrict by = b->y, *restrict bz = b->z;
   const int *restrict bj = b->j;
   const double xs = xi[0], ys = xi[1], zs = xi[2], vxi = vi[0], vyi = vi[1], vzi = vi[2];
   const double i2hi = fd->i2h[k], nrmi = fd->nrm[k];
-  const double Ai = fd->A[k], Ci = fd->C[k], ci = fd->cs[k], rhoi = fd->rho[k], Fi = fd->F[k];
-  const double Ei = GRADH == 2 ? fd->E[k] : 0.0, Gi = GRADH == 2 ? fd->G[k] : 0.0;
+  const double Ai = cf.A, Ci = cf.C, ci = fd->cs[k], rhoi = fd->rho[k], Fi = fd->F[k];
+  const double Ei = GRADH == 2 ? cf.C / cf.B : 0.0, Gi = GRADH == 2 ? fd->G[k] : 0.0;
   const double half_alpha = 0.5 * fd->alpha, beta = fd->beta;
 #ifdef DISPH_SIMD
   const disph_v2d zero = DISPH_V2_SET1(0.0);
@@ -300,8 +307,7 @@ typedef struct fpass {
   const disph_ctx *ctx;
   fdata fd;
   fout o;
-  double *dt;
-  double g[3], cfl;
+  double g[3];
   int (*fn)(const fdata *, const disph_cand *, size_t, int, fout *, flist *);
 } fpass;
 
@@ -329,22 +335,22 @@ static int force_leaf(void *user, void *tls, const disph_cand *cb, const disph_c
       if (p->fn(&p->fd, cb, (size_t)k, cb->n + (k - ls), o, tls)) return -1;
       for (int d = 0; d < 3; d++) o->acc[3 * (size_t)k + d] += p->g[d];
     }
-    /* vsig = 0 (a zero sound speed, e.g. a callback EOS or a stiffened gas
-     * in tension, and no approaching neighbour): no Courant limit, written
-     * as DBL_MAX rather than inf (never DISPH_OK with a non-finite output;
-     * found by tests/fuzz) */
-    p->dt[k] = o->vsig[k] > 0 ? p->cfl * 2.0 * ctx->h[k] / o->vsig[k] : DBL_MAX;
+    /* the Courant step CFL 2h/vsig is derived from h and vsig where read
+     * (disph_courant_dt; vsig = 0, a zero sound speed, e.g. a callback EOS
+     * or a stiffened gas in tension, and no approaching neighbour: no
+     * Courant limit, DBL_MAX rather than inf, never DISPH_OK with a
+     * non-finite output; found by tests/fuzz) */
   }
   return 0;
 }
 
 /* a non-finite output of active particle k */
-static int force_bad(const disph_ctx *ctx, const void *user, const double *dt, size_t k) {
-  (void)ctx;
+static int force_bad(const disph_ctx *ctx, const void *user, const double *aux, size_t k) {
+  (void)aux;
   const fout *o = user;
   const double *a = o->acc + 3 * k;
   return !(isfinite(a[0]) && isfinite(a[1]) && isfinite(a[2]) && isfinite(o->dudt[k]) &&
-           o->vsig[k] >= 0 && isfinite(o->vsig[k]) && isfinite(dt[k]));
+           o->vsig[k] >= 0 && isfinite(o->vsig[k]) && isfinite(disph_courant_dt(ctx, k)));
 }
 
 int disph_forces_run(disph_ctx *ctx) {
@@ -365,10 +371,11 @@ int disph_forces_run(disph_ctx *ctx) {
   if (avsw) fd.alpha = 1.0; /* alpha_i enters through F' = alpha_i F_i */
   const int av = fd.alpha > 0;
   const int gradhn = gradh && disph_ctx_ipar(ctx, DISPH_PARAM_H_WEIGHT) == DISPH_H_WEIGHT_NUMBER;
-  /* the coefficient buffer: H2, A, B, C, D, 1/(2h), the gradient norm, and
-   * E (a number-density h with grad-h) and alpha F (a viscosity switch) only
-   * when used */
-  const size_t nbuf = 7 + (gradhn ? 1 : 0) + (avsw ? 1 : 0);
+  /* the coefficient buffer: B, D, 1/(2h), the gradient norm, and alpha F (a
+   * viscosity switch) only when used: what the pair terms read of a
+   * neighbour (A, C, C / B of the particle itself and (2h)^2 are computed
+   * again where needed) */
+  const size_t nbuf = 4 + (avsw ? 1 : 0);
   const int ew = sch->end_forces != NULL; /* the scheme reads the hydrodynamic du/dt */
   /* in the context's pass buffer (kept between passes): the coefficients,
    * then the hydrodynamic du/dt */
@@ -383,11 +390,10 @@ int disph_forces_run(disph_ctx *ctx) {
   ctx->have_forces = 0;
   fout o;
   o.acc = ctx->acc, o.dudt = ctx->dudt, o.vsig = ctx->vsig, o.duh = duh;
-  double *dt = ctx->dt;
-  double *H2 = buf, *i2h = buf + 5 * n, *nrm = buf + 6 * n;
-  disph_coeffs cf = {buf + n, buf + 2 * n, buf + 3 * n, buf + 4 * n, gradhn ? buf + 7 * n : NULL};
-  fd.pos = ctx->pos, fd.vel = ctx->vel, fd.H2 = H2, fd.i2h = i2h, fd.nrm = nrm;
-  fd.A = cf.A, fd.B = cf.B, fd.C = cf.C, fd.D = cf.D, fd.E = cf.E, fd.G = ctx->G;
+  double *B = buf, *D = buf + n, *i2h = buf + 2 * n, *nrm = buf + 3 * n;
+  fd.pos = ctx->pos, fd.vel = ctx->vel, fd.h = ctx->h, fd.i2h = i2h, fd.nrm = nrm;
+  fd.B = B, fd.D = D, fd.G = ctx->G;
+  fd.ctx = ctx, fd.coeffs = sch->force_coeffs;
   fd.cs = ctx->cs, fd.rho = ctx->rho, fd.F = ctx->balsara, fd.mass = ctx->mass;
   double *Fa = avsw ? buf + (nbuf - 1) * n : NULL; /* alpha_i F_i with a switch */
   if (Fa) fd.F = Fa;
@@ -398,11 +404,11 @@ int disph_forces_run(disph_ctx *ctx) {
     const double ih = 0.5 / ctx->h[k];
     double nr = kd.sigma * ih;
     for (int d = 0; d < dim; d++) nr *= ih;
-    H2[k] = 4.0 * ctx->h[k] * ctx->h[k];
     i2h[k] = ih;
     nrm[k] = nr;
+    disph_coeffs cf;
     sch->force_coeffs(ctx, k, &cf);
-    if (gradhn) cf.E[k] = cf.C[k] / cf.B[k];
+    B[k] = cf.B, D[k] = cf.D;
     if (Fa) Fa[k] = ctx->alpha[k] * ctx->balsara[k];
   }
   const int vr = sch->needs_vrate;
@@ -420,15 +426,13 @@ int disph_forces_run(disph_ctx *ctx) {
   P.g[0] = ctx->param[DISPH_PARAM_EXT_ACC_X];
   P.g[1] = dim > 1 ? ctx->param[DISPH_PARAM_EXT_ACC_Y] : 0;
   P.g[2] = dim > 2 ? ctx->param[DISPH_PARAM_EXT_ACC_Z] : 0;
-  P.cfl = ctx->param[DISPH_PARAM_CFL];
   P.fd = fd;
   P.o = o;
-  P.dt = dt;
   disph_ngb_loop lp;
   memset(&lp, 0, sizeof lp);
   lp.margin = 1.0;
   lp.use_reach = 1;
-  lp.aux = H2;
+  lp.aux = NULL; /* the candidates carry (2h)^2 */
   lp.tls_size = sizeof(flist);
   lp.user = &P;
   lp.visit = NULL; /* inactive particles keep their outputs in place */
@@ -442,7 +446,7 @@ int disph_forces_run(disph_ctx *ctx) {
       if (ctx->active[k]) sch->end_forces(ctx, k, duh[k]);
   }
   /* never OK with a non-finite output: the first such particle is named */
-  const size_t kbad = disph_first_bad(ctx, force_bad, &o, dt);
+  const size_t kbad = disph_first_bad(ctx, force_bad, &o, NULL);
   if (kbad < n) {
     const size_t k = kbad;
     const double *a = o.acc + 3 * k;
@@ -455,7 +459,7 @@ int disph_forces_run(disph_ctx *ctx) {
                             "(%g, %g, %g), du/dt = %g; rho = %g, P = %g, h = %g, |v| "
                             "large or values beyond the double range?)",
                             ctx->order[k], bad, a[0], a[1], a[2], o.dudt[k], ctx->rho[k],
-                            ctx->P[k], ctx->h[k]);
+                            disph_P(ctx, k), ctx->h[k]);
   }
   return DISPH_OK;
 }

@@ -133,8 +133,12 @@ DISPH_API int disph_ghost_pack(const disph_ctx *ctx_c, int pass, size_t nidx, co
       const size_t k = (size_t)ctx->rank[idx[a]];
       double *o = buf + a * STATE_SIZE;
       *o++ = word;
-#define PACK_D(m, nc, id, name, kind, check, need, fill) \
-  for (int c = 0; c < (nc); c++) *o++ = ctx->m ? ctx->m[(size_t)(nc) * k + c] : (fill);
+#define PACK_D(m, nc, id, name, kind, check, need, fill)                                  \
+  for (int c = 0; c < (nc); c++)                                                          \
+    *o++ = DISPH_NEED_##need == DISPH_NEED_DERIVED ? disph_courant_dt(ctx, k)             \
+           : ctx->m                               ? ctx->m[(size_t)(nc) * k + c]          \
+           : DISPH_NEED_##need == DISPH_NEED_EOSP ? disph_P(ctx, k)                       \
+                                                  : (fill);
 #define PACK_I(m, id, name, kind) *o++ = (double)ctx->m[k];
       DISPH_DOUBLE_ARRAYS(PACK_D)
       DISPH_INT_ARRAYS(PACK_I)
@@ -161,8 +165,9 @@ DISPH_API int disph_ghost_pack(const disph_ctx *ctx_c, int pass, size_t nidx, co
         *o++ = ctx->S[k] * sch->q_per_S(ctx, k);
       } else {
         const int nc = ncomp(f[i]);
-        const double *src = disph_field_ptr(ctx, f[i]); /* NULL: not allocated, zeros */
-        for (int c = 0; c < nc; c++) *o++ = src ? src[(size_t)nc * k + c] : 0.0;
+        const double *src = disph_field_ptr(ctx, f[i]); /* NULL: not allocated, its fill */
+        const double fv = f[i] == DISPH_FIELD_P ? disph_P(ctx, k) : disph_field_fill(f[i]);
+        for (int c = 0; c < nc; c++) *o++ = src ? src[(size_t)nc * k + c] : fv;
       }
     }
   }
@@ -254,10 +259,11 @@ static int unpack_state(disph_ctx *ctx, size_t nidx, const size_t *idx, const do
   /* the optional arrays (fields.h) the records fill with other values than
    * their fill, and those the configuration uses, before anything is written */
   if ((rc = disph_fields_ensure(ctx))) return rc;
+  const int p_absent = !ctx->P;
   {
     size_t off = 1;
 #define ALLOC_D(m, nc, id, name, kind, check, need, fill)                      \
-  for (size_t a = 0; a < n && !rc && !ctx->m; a++)                             \
+  for (size_t a = 0; a < n && !rc && !ctx->m && DISPH_NEED_##need != DISPH_NEED_DERIVED; a++) \
     for (int c = 0; c < (nc); c++)                                             \
       if (!same_bits(buf[a * STATE_SIZE + off + (size_t)c], (fill))) {         \
         rc = disph_array_alloc(ctx, &ctx->m);                                  \
@@ -282,6 +288,17 @@ static int unpack_state(disph_ctx *ctx, size_t nidx, const size_t *idx, const do
   }
   for (size_t k = 0; k < n; k++) /* unused vector components are 0 */
     for (int c = ctx->dim; c < 3; c++) ctx->pos[3 * k + c] = ctx->vel[3 * k + c] = 0.0;
+  if (p_absent && ctx->P) { /* disph's P, (gamma - 1) q throughout: not held (fields.h EOSP) */
+    double *P = ctx->P;
+    ctx->P = NULL;
+    size_t k = 0;
+    for (; k < n; k++) {
+      const double d = disph_P(ctx, k);
+      if (!same_bits(d, P[k])) break;
+    }
+    if (k < n) ctx->P = P;
+    else free(P);
+  }
   const size_t na = ctx->nactive;
   ctx->nactive = 1; /* keep every result through the re-sort */
   rc = disph_cells_build(ctx);
@@ -332,11 +349,27 @@ DISPH_API int disph_ghost_unpack(disph_ctx *ctx, int pass, size_t nidx, const si
     has_rho |= f[i] == DISPH_FIELD_RHO || f[i] == DISPH_FIELD_P;
     has_h |= f[i] == DISPH_FIELD_H;
   }
-  /* the arrays written (and those the scheme's hooks read), before any write */
+  /* the arrays written (and those the scheme's hooks read), before any
+   * write: an optional one (fields.h) only if a record holds another value
+   * than its fill */
   if ((rc = disph_fields_ensure(ctx))) return rc;
-  for (int i = 0; i < nf && !rc; i++)
-    if (f[i] != DISPH_FIELD_MATERIAL && f[i] != DISPH_FIELD_Q)
-      rc = disph_array_alloc(ctx, disph_field_slot(ctx, f[i]));
+  {
+    size_t off = 0;
+    for (int i = 0; i < nf && !rc; i++) {
+      const int nc = ncomp(f[i]);
+      if (f[i] != DISPH_FIELD_MATERIAL && f[i] != DISPH_FIELD_Q && !disph_field_ptr(ctx, f[i])) {
+        const double fv = disph_field_fill(f[i]);
+        int other = 0;
+        for (size_t a = 0; a < nidx && !other; a++)
+          for (int c = 0; c < nc && !other; c++) {
+            if (nc == 3 && c >= ctx->dim) continue;
+            other = !same_bits(buf[a * rs + off + (size_t)c], fv);
+          }
+        if (other) rc = disph_array_alloc(ctx, disph_field_slot(ctx, f[i]));
+      }
+      off += (size_t)nc;
+    }
+  }
   if (!rc && has_rho) rc = disph_array_alloc(ctx, &ctx->prho);
   if (rc) return rc;
   for (size_t a = 0; a < nidx; a++) {
@@ -350,8 +383,9 @@ DISPH_API int disph_ghost_unpack(disph_ctx *ctx, int pass, size_t nidx, const si
       } else if (f[i] == DISPH_FIELD_Q) {
         q = *o++; /* stored as S, after Z */
       } else {
-        double *dst = disph_field_ptr(ctx, f[i]);
-        for (int c = 0; c < nc; c++, o++) dst[(size_t)nc * k + c] = (nc == 3 && c >= ctx->dim) ? 0.0 : *o;
+        double *dst = disph_field_ptr(ctx, f[i]); /* NULL: every record holds its fill */
+        for (int c = 0; c < nc; c++, o++)
+          if (dst) dst[(size_t)nc * k + c] = (nc == 3 && c >= ctx->dim) ? 0.0 : *o;
       }
     }
     if (has_q) ctx->S[k] = q / sch->q_per_S(ctx, k);

@@ -21,18 +21,19 @@ static int disph_prepare(disph_ctx *ctx) { return disph_eos_check(ctx, 1, "disph
 
 static void disph_finalise_density(disph_ctx *ctx, size_t k) {
   const double g = ctx->param[DISPH_PARAM_GAMMA];
-  ctx->P[k] = (g - 1.0) * ctx->S[k];
+  if (ctx->P) ctx->P[k] = (g - 1.0) * ctx->S[k]; /* absent: read as this (disph_P) */
   ctx->rho[k] = ctx->S[k] / ctx->u[k];
   ctx->cs[k] = sqrt(g * (g - 1.0) * ctx->u[k]);
 }
 
 static void disph_force_coeffs(const disph_ctx *ctx, size_t k, disph_coeffs *c) {
+  const double f = ctx->f ? ctx->f[k] : 1.0; /* absent where it is 1 (fields.h) */
   const double gm1u = (ctx->param[DISPH_PARAM_GAMMA] - 1.0) * ctx->u[k];
   const double U = ctx->mass[k] * ctx->u[k];
-  c->A[k] = gm1u * ctx->f[k] / ctx->S[k];
-  c->B[k] = U;
-  c->C[k] = gm1u;
-  c->D[k] = U * ctx->f[k] / ctx->S[k];
+  c->A = gm1u * f / ctx->S[k];
+  c->B = U;
+  c->C = gm1u;
+  c->D = U * f / ctx->S[k];
 }
 
 static double disph_q_per_S(const disph_ctx *ctx, size_t k) {

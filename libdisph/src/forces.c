@@ -35,13 +35,17 @@
 /* What the pair loop reads of a particle: one array per quantity (a run of
  * eight neighbours shares a cache line in each). */
 typedef struct fdata {
-  const double *pos, *vel, *h, *i2h, *nrm; /* 1/(2h), sigma/(2h)^(D+1): dW/dr = nrm w'(r i2h) */
+  /* h: the pair loop forms 1/(2h) and the gradient norm sigma / (2h)^(D+1)
+   * (dW/dr = nrm w'(r / 2h)) of both particles from it, with the operations
+   * the pass's setup used when it held them (so the same bits) */
+  const double *pos, *vel, *h;
   const double *B, *D, *G, *cs, *rho, *F, *mass;
   /* A_i, C_i (and E_i = C_i / B_i) of the particle whose pairs are summed:
    * its coefficients again (the same bits as the setup's) */
   const disph_ctx *ctx;
   void (*coeffs)(const disph_ctx *ctx, size_t k, disph_coeffs *c);
   int ktype, dim;
+  double sigma;
   double alpha, beta;
 } fdata;
 
@@ -151,7 +155,9 @@ static int force_list(const disph_cand *b, double x0, double y0, double z0, doub
     const disph_v2d vx = vxi - (disph_v2d){vel[3 * j0], vel[3 * j1]};                         \
     const disph_v2d vy = vyi - (disph_v2d){vel[3 * j0 + 1], vel[3 * j1 + 1]};                 \
     const disph_v2d vz = vzi - (disph_v2d){vel[3 * j0 + 2], vel[3 * j1 + 2]};                 \
-    const disph_v2d i2hj = G2(i2h), nrmj = G2(nrm), Bj = G2(B), Dj = G2(D), csj = G2(cs);     \
+    const disph_v2d i2hj = 0.5 / G2(h), Bj = G2(B), Dj = G2(D), csj = G2(cs);                 \
+    disph_v2d nrmj = sigma * i2hj;                                                           \
+    for (int d_ = 0; d_ < dimc; d_++) nrmj *= i2hj;                                          \
     const disph_v2d rhoj = G2(rho), Fj = G2(F), mj = G2(mass);                                \
     const disph_v2d Gj = GRADH == 2 ? G2(G) : zero;                                           \
     PAIR_TERMS(disph_v2d, DISPH_SEL2, disph_v2_sqrt, disph_kernel_shape2, zero, KT, KD, ax,   \
@@ -197,7 +203,9 @@ static int force_list(const disph_cand *b, double x0, double y0, double z0, doub
         vyi - (disph_v4d){vel[3 * j0 + 1], vel[3 * j1 + 1], vel[3 * j2 + 1], vel[3 * j3 + 1]}; \
     const disph_v4d vz =                                                                      \
         vzi - (disph_v4d){vel[3 * j0 + 2], vel[3 * j1 + 2], vel[3 * j2 + 2], vel[3 * j3 + 2]}; \
-    const disph_v4d i2hj = G4(i2h), nrmj = G4(nrm), Bj = G4(B), Dj = G4(D), csj = G4(cs);     \
+    const disph_v4d i2hj = 0.5 / G4(h), Bj = G4(B), Dj = G4(D), csj = G4(cs);                 \
+    disph_v4d nrmj = sigma * i2hj;                                                           \
+    for (int d_ = 0; d_ < dimc; d_++) nrmj *= i2hj;                                          \
     const disph_v4d rhoj = G4(rho), Fj = G4(F), mj = G4(mass);                                \
     const disph_v4d Gj = GRADH == 2 ? G4(G) : zero4;                                          \
     disph_v4d tax = zero4, tay = zero4, taz = zero4, tdu = zero4, tdv = zero4, tdz = zero4,   \
@@ -226,7 +234,9 @@ static int force_list(const disph_cand *b, double x0, double y0, double z0, doub
       const double r2 = l->r2[m + q];                                                         \
       const double dx = xs - bx[bm], dy = ys - by[bm], dz = zs - bz[bm];                      \
       const double vx = vxi - vel[3 * j], vy = vyi - vel[3 * j + 1], vz = vzi - vel[3 * j + 2]; \
-      const double i2hj = fd->i2h[j], nrmj = fd->nrm[j], Bj = fd->B[j], Dj = fd->D[j];        \
+      const double i2hj = 0.5 / fd->h[j], Bj = fd->B[j], Dj = fd->D[j];                       \
+      double nrmj = sigma * i2hj;                                                             \
+      for (int d_ = 0; d_ < dimc; d_++) nrmj *= i2hj;                                         \
       const double csj = fd->cs[j], rhoj = fd->rho[j], Fj = fd->F[j], mj = fd->mass[j];       \
       const double Gj = GRADH == 2 ? fd->G[j] : 0.0;                                          \
       PAIR_TERMS(double, DISPH_SEL1, SQRT1, disph_kernel_shape, 0.0, KT, KD, ax[q], ay[q],    \
@@ -247,10 +257,13 @@ static inline __attribute__((always_inline)) int force_one(const fdata *fd, cons
   const double *restrict bx = b->x, *restrict by = b->y, *restrict bz = b->z;
   const int *restrict bj = b->j;
   const double xs = xi[0], ys = xi[1], zs = xi[2], vxi = vi[0], vyi = vi[1], vzi = vi[2];
-  const double i2hi = fd->i2h[k], nrmi = fd->nrm[k];
+  const double i2hi = 0.5 / fd->h[k];
+  double nrmi = fd->sigma * i2hi;
+  for (int d = 0; d < fd->dim; d++) nrmi *= i2hi;
   const double Ai = cf.A, Ci = cf.C, ci = fd->cs[k], rhoi = fd->rho[k], Fi = fd->F[k];
   const double Ei = GRADH == 2 ? cf.C / cf.B : 0.0, Gi = GRADH == 2 ? fd->G[k] : 0.0;
-  const double half_alpha = 0.5 * fd->alpha, beta = fd->beta;
+  const double half_alpha = 0.5 * fd->alpha, beta = fd->beta, sigma = fd->sigma;
+  const int dimc = fd->dim;
 #ifdef DISPH_SIMD
   const disph_v2d zero = DISPH_V2_SET1(0.0);
   disph_v2d ax = zero, ay = zero, az = zero, du = zero, dv = zero, dvz = zero,
@@ -363,7 +376,7 @@ int disph_forces_run(disph_ctx *ctx) {
   memset(&P, 0, sizeof P);
   P.ctx = ctx;
   fdata fd;
-  fd.ktype = kd.type, fd.dim = dim;
+  fd.ktype = kd.type, fd.dim = dim, fd.sigma = kd.sigma;
   fd.alpha = ctx->param[DISPH_PARAM_AV_ALPHA];
   fd.beta = ctx->param[DISPH_PARAM_AV_BETA];
   const int gradh = disph_ctx_ipar(ctx, DISPH_PARAM_GRADH);
@@ -371,11 +384,11 @@ int disph_forces_run(disph_ctx *ctx) {
   if (avsw) fd.alpha = 1.0; /* alpha_i enters through F' = alpha_i F_i */
   const int av = fd.alpha > 0;
   const int gradhn = gradh && disph_ctx_ipar(ctx, DISPH_PARAM_H_WEIGHT) == DISPH_H_WEIGHT_NUMBER;
-  /* the coefficient buffer: B, D, 1/(2h), the gradient norm, and alpha F (a
-   * viscosity switch) only when used: what the pair terms read of a
-   * neighbour (A, C, C / B of the particle itself and (2h)^2 are computed
-   * again where needed) */
-  const size_t nbuf = 4 + (avsw ? 1 : 0);
+  /* the coefficient buffer: B, D, and alpha F (a viscosity switch) only when
+   * used: what the pair terms read of a neighbour beyond the particle arrays
+   * (A, C, C / B of the particle itself, (2h)^2, 1/(2h) and the gradient
+   * norm are computed again where needed) */
+  const size_t nbuf = 2 + (avsw ? 1 : 0);
   const int ew = sch->end_forces != NULL; /* the scheme reads the hydrodynamic du/dt */
   /* in the context's pass buffer (kept between passes): the coefficients,
    * then the hydrodynamic du/dt */
@@ -390,8 +403,8 @@ int disph_forces_run(disph_ctx *ctx) {
   ctx->have_forces = 0;
   fout o;
   o.acc = ctx->acc, o.dudt = ctx->dudt, o.vsig = ctx->vsig, o.duh = duh;
-  double *B = buf, *D = buf + n, *i2h = buf + 2 * n, *nrm = buf + 3 * n;
-  fd.pos = ctx->pos, fd.vel = ctx->vel, fd.h = ctx->h, fd.i2h = i2h, fd.nrm = nrm;
+  double *B = buf, *D = buf + n;
+  fd.pos = ctx->pos, fd.vel = ctx->vel, fd.h = ctx->h;
   fd.B = B, fd.D = D, fd.G = ctx->G;
   fd.ctx = ctx, fd.coeffs = sch->force_coeffs;
   fd.cs = ctx->cs, fd.rho = ctx->rho, fd.F = ctx->balsara, fd.mass = ctx->mass;
@@ -401,11 +414,6 @@ int disph_forces_run(disph_ctx *ctx) {
   (void)nt; /* unused without OpenMP */
 #pragma omp parallel for num_threads(nt) schedule(static)
   for (size_t k = 0; k < n; k++) {
-    const double ih = 0.5 / ctx->h[k];
-    double nr = kd.sigma * ih;
-    for (int d = 0; d < dim; d++) nr *= ih;
-    i2h[k] = ih;
-    nrm[k] = nr;
     disph_coeffs cf;
     sch->force_coeffs(ctx, k, &cf);
     B[k] = cf.B, D[k] = cf.D;

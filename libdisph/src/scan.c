@@ -192,29 +192,47 @@ __attribute__((target("avx512f"))) static uint64_t scan_f_avx512(
   return word;
 }
 
+/* the box test of scan_box_c for four candidates: the constants of one box
+ * (set once per scan), and the mask of x, y, z (with their a) inside */
+typedef struct box4 {
+  __m256d L0, L1, L2, H0, H1, H2, R, S;
+} box4;
+__attribute__((target("avx2"))) static inline box4 box4_set(const double lo[3], const double hi[3],
+                                                           double R2, int use_a) {
+  box4 b;
+  b.L0 = _mm256_set1_pd(lo[0]), b.L1 = _mm256_set1_pd(lo[1]), b.L2 = _mm256_set1_pd(lo[2]);
+  b.H0 = _mm256_set1_pd(hi[0]), b.H1 = _mm256_set1_pd(hi[1]), b.H2 = _mm256_set1_pd(hi[2]);
+  b.R = _mm256_set1_pd(R2), b.S = _mm256_set1_pd(use_a ? A_SLACK : 0.0);
+  return b;
+}
+__attribute__((target("avx2"))) static inline unsigned box4_in(const box4 *b, __m256d x,
+                                                              __m256d y, __m256d z,
+                                                              __m256d av) {
+  const __m256d zero = _mm256_setzero_pd();
+  /* max(max(lo - x, x - hi), 0) per axis: max_pd(a, b) is a > b ? a : b,
+   * the ternaries of scan_box_c */
+  const __m256d gx = _mm256_max_pd(_mm256_max_pd(_mm256_sub_pd(b->L0, x), _mm256_sub_pd(x, b->H0)), zero);
+  const __m256d gy = _mm256_max_pd(_mm256_max_pd(_mm256_sub_pd(b->L1, y), _mm256_sub_pd(y, b->H1)), zero);
+  const __m256d gz = _mm256_max_pd(_mm256_max_pd(_mm256_sub_pd(b->L2, z), _mm256_sub_pd(z, b->H2)), zero);
+  const __m256d q = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(gx, gx), _mm256_mul_pd(gy, gy)),
+                                  _mm256_mul_pd(gz, gz));
+  const __m256d am = _mm256_mul_pd(b->S, av);
+  return (unsigned)_mm256_movemask_pd(
+      _mm256_or_pd(_mm256_cmp_pd(q, b->R, _CMP_LT_OQ), _mm256_cmp_pd(q, am, _CMP_LT_OQ)));
+}
+
 __attribute__((target("avx2"))) static uint64_t scan_box_avx2(
     const double *restrict bx, const double *restrict by, const double *restrict bz,
     const double *restrict a, int cnt, const double lo[3], const double hi[3], double R2,
     int use_a) {
-  const __m256d L0 = _mm256_set1_pd(lo[0]), L1 = _mm256_set1_pd(lo[1]), L2 = _mm256_set1_pd(lo[2]);
-  const __m256d H0 = _mm256_set1_pd(hi[0]), H1 = _mm256_set1_pd(hi[1]), H2 = _mm256_set1_pd(hi[2]);
-  const __m256d R = _mm256_set1_pd(R2), S = _mm256_set1_pd(use_a ? A_SLACK : 0.0),
-                zero = _mm256_setzero_pd();
+  const box4 bc = box4_set(lo, hi, R2, use_a);
   uint64_t word = 0;
   int m = 0;
   for (; m + 4 <= cnt; m += 4) {
-    const __m256d x = _mm256_loadu_pd(bx + m), y = _mm256_loadu_pd(by + m),
-                  z = _mm256_loadu_pd(bz + m);
-    /* max(max(lo - x, x - hi), 0) per axis: max_pd(a, b) is a > b ? a : b,
-     * the ternaries of scan_box_c */
-    const __m256d gx = _mm256_max_pd(_mm256_max_pd(_mm256_sub_pd(L0, x), _mm256_sub_pd(x, H0)), zero);
-    const __m256d gy = _mm256_max_pd(_mm256_max_pd(_mm256_sub_pd(L1, y), _mm256_sub_pd(y, H1)), zero);
-    const __m256d gz = _mm256_max_pd(_mm256_max_pd(_mm256_sub_pd(L2, z), _mm256_sub_pd(z, H2)), zero);
-    const __m256d q = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(gx, gx), _mm256_mul_pd(gy, gy)),
-                                    _mm256_mul_pd(gz, gz));
-    const __m256d am = _mm256_mul_pd(S, use_a ? _mm256_loadu_pd(a + m) : zero);
-    const __m256d in = _mm256_or_pd(_mm256_cmp_pd(q, R, _CMP_LT_OQ), _mm256_cmp_pd(q, am, _CMP_LT_OQ));
-    word |= (uint64_t)(unsigned)_mm256_movemask_pd(in) << m;
+    const __m256d av = use_a ? _mm256_loadu_pd(a + m) : _mm256_setzero_pd();
+    word |= (uint64_t)box4_in(&bc, _mm256_loadu_pd(bx + m), _mm256_loadu_pd(by + m),
+                              _mm256_loadu_pd(bz + m), av)
+            << m;
   }
   if (m < cnt) word |= scan_box_c(bx + m, by + m, bz + m, a + m, cnt - m, lo, hi, R2, use_a) << m;
   return word;
@@ -297,24 +315,13 @@ __attribute__((target("avx2"))) static int cand_compact_avx2(
     const double *bx, const double *by, const double *bz, const double *a, const int *j, int n,
     double *ox, double *oy, double *oz, double *oa, int *oj, const double lo[3],
     const double hi[3], double R2, int use_a) {
-  const __m256d L0 = _mm256_set1_pd(lo[0]), L1 = _mm256_set1_pd(lo[1]), L2 = _mm256_set1_pd(lo[2]);
-  const __m256d H0 = _mm256_set1_pd(hi[0]), H1 = _mm256_set1_pd(hi[1]), H2 = _mm256_set1_pd(hi[2]);
-  const __m256d R = _mm256_set1_pd(R2), S = _mm256_set1_pd(use_a ? A_SLACK : 0.0),
-                zero = _mm256_setzero_pd();
+  const box4 bc = box4_set(lo, hi, R2, use_a);
   int w = 0, m = 0;
   for (; m + 4 <= n; m += 4) {
     const __m256d x = _mm256_loadu_pd(bx + m), y = _mm256_loadu_pd(by + m),
                   z = _mm256_loadu_pd(bz + m), av = _mm256_loadu_pd(a + m);
     const __m128i jv = _mm_loadu_si128((const __m128i *)(j + m));
-    /* the operations of scan_box_avx2 */
-    const __m256d gx = _mm256_max_pd(_mm256_max_pd(_mm256_sub_pd(L0, x), _mm256_sub_pd(x, H0)), zero);
-    const __m256d gy = _mm256_max_pd(_mm256_max_pd(_mm256_sub_pd(L1, y), _mm256_sub_pd(y, H1)), zero);
-    const __m256d gz = _mm256_max_pd(_mm256_max_pd(_mm256_sub_pd(L2, z), _mm256_sub_pd(z, H2)), zero);
-    const __m256d q = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(gx, gx), _mm256_mul_pd(gy, gy)),
-                                    _mm256_mul_pd(gz, gz));
-    const __m256d am = _mm256_mul_pd(S, use_a ? av : zero);
-    const unsigned in = (unsigned)_mm256_movemask_pd(
-        _mm256_or_pd(_mm256_cmp_pd(q, R, _CMP_LT_OQ), _mm256_cmp_pd(q, am, _CMP_LT_OQ)));
+    const unsigned in = box4_in(&bc, x, y, z, use_a ? av : _mm256_setzero_pd());
     if (!in) continue;
     const __m256i perm = pack4_pd(in);
     store4_pd(ox + w, x, perm);

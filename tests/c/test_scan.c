@@ -223,26 +223,30 @@ static void scans(int level) {
 /* a perturbed periodic lattice, density + forces: acc, dudt, h, rho; cfg 0
  * DISPH with number-density h and Balsara (the pair factor), 1 SSPH with the
  * U-weighted h and the Wendland C2 kernel, 2 GDISPH without grad-h (each
- * force loop form: the pair grad-h factor, grad-h, the averaged gradient) */
-#define NSCENE 3
+ * force loop form: the pair grad-h factor, grad-h, the averaged gradient);
+ * in 2D (a side2 x side2 lattice, the rest of out zero) and after three
+ * steps: 3 DISPH with Balsara and the Cullen & Dehnen switch, 4 GDISPH with
+ * the Wendland C2 kernel */
+#define NSCENE 5
 static void scene(double *out, size_t n, int side, int cfg) {
+  const int dim = cfg >= 3 ? 2 : 3, side2 = (int)sqrt((double)n);
+  const size_t np = dim == 3 ? n : (size_t)side2 * side2;
   disph_ctx *ctx = disph_ctx_create();
-  double *pos = malloc(3 * n * sizeof *pos), *m = malloc(n * sizeof *m), *u = malloc(n * sizeof *u),
-         *h = malloc(n * sizeof *h), *vel = malloc(3 * n * sizeof *vel);
+  double *pos = calloc(3 * np, sizeof *pos), *m = malloc(np * sizeof *m),
+         *u = malloc(np * sizeof *u), *h = malloc(np * sizeof *h),
+         *vel = calloc(3 * np, sizeof *vel);
   unsigned long long seed = 5;
-  size_t p = 0;
-  for (int i = 0; i < side; i++)
-    for (int j = 0; j < side; j++)
-      for (int k = 0; k < side; k++, p++) {
-        const int ijk[3] = {i, j, k};
-        for (int d = 0; d < 3; d++) {
-          pos[3 * p + d] = (ijk[d] + 0.5 + 0.3 * (urand(&seed) - 0.5)) / side;
-          vel[3 * p + d] = urand(&seed) - 0.5;
-        }
-        m[p] = 1.0 / (double)n, u[p] = 1.0 + urand(&seed), h[p] = 1.2 / side;
-      }
-  disph_ctx_set_param(ctx, DISPH_PARAM_DIM, 3);
-  disph_ctx_set_param(ctx, DISPH_PARAM_AV_BALSARA, cfg == 0);
+  for (size_t p = 0; p < np; p++) {
+    const int sd = dim == 3 ? side : side2;
+    const int ijk[3] = {(int)(p % sd), (int)(p / sd % sd), (int)(p / sd / sd)};
+    for (int d = 0; d < dim; d++) {
+      pos[3 * p + d] = (ijk[d] + 0.5 + 0.3 * (urand(&seed) - 0.5)) / sd;
+      vel[3 * p + d] = urand(&seed) - 0.5;
+    }
+    m[p] = 1.0 / (double)np, u[p] = 1.0 + urand(&seed), h[p] = 1.2 / sd;
+  }
+  disph_ctx_set_param(ctx, DISPH_PARAM_DIM, dim);
+  disph_ctx_set_param(ctx, DISPH_PARAM_AV_BALSARA, cfg == 0 || cfg == 3);
   if (cfg == 1) {
     disph_ctx_set_param(ctx, DISPH_PARAM_SCHEME, DISPH_SCHEME_SSPH);
     disph_ctx_set_param(ctx, DISPH_PARAM_H_WEIGHT, 0);
@@ -250,20 +254,27 @@ static void scene(double *out, size_t n, int side, int cfg) {
   } else if (cfg == 2) {
     disph_ctx_set_param(ctx, DISPH_PARAM_SCHEME, DISPH_SCHEME_GDISPH);
     disph_ctx_set_param(ctx, DISPH_PARAM_GRADH, 0);
+  } else if (cfg == 3) {
+    disph_ctx_set_param(ctx, DISPH_PARAM_AV_SWITCH, DISPH_AV_SWITCH_CULLEN);
+  } else if (cfg == 4) {
+    disph_ctx_set_param(ctx, DISPH_PARAM_SCHEME, DISPH_SCHEME_GDISPH);
+    disph_ctx_set_param(ctx, DISPH_PARAM_KERNEL, DISPH_KERNEL_WENDLAND_C2);
   }
-  for (int d = 0; d < 3; d++) {
+  for (int d = 0; d < dim; d++) {
     disph_ctx_set_param(ctx, DISPH_PARAM_PERIODIC_X + d, 1);
     disph_ctx_set_param(ctx, DISPH_PARAM_BOX_MIN_X + d, 0.0);
     disph_ctx_set_param(ctx, DISPH_PARAM_BOX_MAX_X + d, 1.0);
   }
-  int rc = disph_set_particles(ctx, n, pos, vel, m, u, h);
+  int rc = disph_set_particles(ctx, np, pos, vel, m, u, h);
   if (!rc) rc = disph_compute_density(ctx);
   if (!rc) rc = disph_compute_forces(ctx);
-  CHECK(rc == 0, "scene: %s", disph_ctx_last_error(ctx));
-  disph_get_field(ctx, DISPH_FIELD_ACC, n, out);
-  disph_get_field(ctx, DISPH_FIELD_DUDT, n, out + 3 * n);
-  disph_get_field(ctx, DISPH_FIELD_H, n, out + 4 * n);
-  disph_get_field(ctx, DISPH_FIELD_RHO, n, out + 5 * n);
+  for (int st = 0; dim == 2 && st < 3 && !rc; st++) rc = disph_step(ctx, 1e-3, NULL);
+  CHECK(rc == 0, "scene %d: %s", cfg, disph_ctx_last_error(ctx));
+  memset(out, 0, 6 * n * sizeof *out);
+  disph_get_field(ctx, DISPH_FIELD_ACC, np, out);
+  disph_get_field(ctx, DISPH_FIELD_DUDT, np, out + 3 * n);
+  disph_get_field(ctx, DISPH_FIELD_H, np, out + 4 * n);
+  disph_get_field(ctx, DISPH_FIELD_RHO, np, out + 5 * n);
   disph_ctx_free(ctx);
   free(pos), free(m), free(u), free(h), free(vel);
 }

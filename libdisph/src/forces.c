@@ -142,6 +142,13 @@ static int force_list(const disph_cand *b, double x0, double y0, double z0, doub
   } while (0)
 
 #define SQRT1(x) sqrt(x)
+/* 1/(2h) and the gradient norm sigma / (2h)^(D+1) of a particle (or of T's
+ * lanes) from its h, with sigma and dimc in scope: the operations the pass's
+ * setup used when it held them (so the same bits) */
+#define PAIR_NORMS(T, I2H, NRM, HV)                                                           \
+  const T I2H = 0.5 / (HV);                                                                   \
+  T NRM = sigma * I2H;                                                                        \
+  for (int d_ = 0; d_ < dimc; d_++) NRM *= I2H
 #ifdef DISPH_SIMD
 #define G2(f) ((disph_v2d){fd->f[j0], fd->f[j1]})
 #define FORCE_BODY2(KT, KD)                                                                    \
@@ -155,9 +162,8 @@ static int force_list(const disph_cand *b, double x0, double y0, double z0, doub
     const disph_v2d vx = vxi - (disph_v2d){vel[3 * j0], vel[3 * j1]};                         \
     const disph_v2d vy = vyi - (disph_v2d){vel[3 * j0 + 1], vel[3 * j1 + 1]};                 \
     const disph_v2d vz = vzi - (disph_v2d){vel[3 * j0 + 2], vel[3 * j1 + 2]};                 \
-    const disph_v2d i2hj = 0.5 / G2(h), Bj = G2(B), Dj = G2(D), csj = G2(cs);                 \
-    disph_v2d nrmj = sigma * i2hj;                                                           \
-    for (int d_ = 0; d_ < dimc; d_++) nrmj *= i2hj;                                          \
+    PAIR_NORMS(disph_v2d, i2hj, nrmj, G2(h));                                                \
+    const disph_v2d Bj = G2(B), Dj = G2(D), csj = G2(cs);                                    \
     const disph_v2d rhoj = G2(rho), Fj = G2(F), mj = G2(mass);                                \
     const disph_v2d Gj = GRADH == 2 ? G2(G) : zero;                                           \
     PAIR_TERMS(disph_v2d, DISPH_SEL2, disph_v2_sqrt, disph_kernel_shape2, zero, KT, KD, ax,   \
@@ -203,9 +209,8 @@ static int force_list(const disph_cand *b, double x0, double y0, double z0, doub
         vyi - (disph_v4d){vel[3 * j0 + 1], vel[3 * j1 + 1], vel[3 * j2 + 1], vel[3 * j3 + 1]}; \
     const disph_v4d vz =                                                                      \
         vzi - (disph_v4d){vel[3 * j0 + 2], vel[3 * j1 + 2], vel[3 * j2 + 2], vel[3 * j3 + 2]}; \
-    const disph_v4d i2hj = 0.5 / G4(h), Bj = G4(B), Dj = G4(D), csj = G4(cs);                 \
-    disph_v4d nrmj = sigma * i2hj;                                                           \
-    for (int d_ = 0; d_ < dimc; d_++) nrmj *= i2hj;                                          \
+    PAIR_NORMS(disph_v4d, i2hj, nrmj, G4(h));                                                \
+    const disph_v4d Bj = G4(B), Dj = G4(D), csj = G4(cs);                                    \
     const disph_v4d rhoj = G4(rho), Fj = G4(F), mj = G4(mass);                                \
     const disph_v4d Gj = GRADH == 2 ? G4(G) : zero4;                                          \
     disph_v4d tax = zero4, tay = zero4, taz = zero4, tdu = zero4, tdv = zero4, tdz = zero4,   \
@@ -234,9 +239,8 @@ static int force_list(const disph_cand *b, double x0, double y0, double z0, doub
       const double r2 = l->r2[m + q];                                                         \
       const double dx = xs - bx[bm], dy = ys - by[bm], dz = zs - bz[bm];                      \
       const double vx = vxi - vel[3 * j], vy = vyi - vel[3 * j + 1], vz = vzi - vel[3 * j + 2]; \
-      const double i2hj = 0.5 / fd->h[j], Bj = fd->B[j], Dj = fd->D[j];                       \
-      double nrmj = sigma * i2hj;                                                             \
-      for (int d_ = 0; d_ < dimc; d_++) nrmj *= i2hj;                                         \
+      PAIR_NORMS(double, i2hj, nrmj, fd->h[j]);                                               \
+      const double Bj = fd->B[j], Dj = fd->D[j];                                              \
       const double csj = fd->cs[j], rhoj = fd->rho[j], Fj = fd->F[j], mj = fd->mass[j];       \
       const double Gj = GRADH == 2 ? fd->G[j] : 0.0;                                          \
       PAIR_TERMS(double, DISPH_SEL1, SQRT1, disph_kernel_shape, 0.0, KT, KD, ax[q], ay[q],    \
@@ -257,13 +261,12 @@ static inline __attribute__((always_inline)) int force_one(const fdata *fd, cons
   const double *restrict bx = b->x, *restrict by = b->y, *restrict bz = b->z;
   const int *restrict bj = b->j;
   const double xs = xi[0], ys = xi[1], zs = xi[2], vxi = vi[0], vyi = vi[1], vzi = vi[2];
-  const double i2hi = 0.5 / fd->h[k];
-  double nrmi = fd->sigma * i2hi;
-  for (int d = 0; d < fd->dim; d++) nrmi *= i2hi;
+  const double sigma = fd->sigma;
+  const int dimc = fd->dim;
+  PAIR_NORMS(double, i2hi, nrmi, fd->h[k]);
   const double Ai = cf.A, Ci = cf.C, ci = fd->cs[k], rhoi = fd->rho[k], Fi = fd->F[k];
   const double Ei = GRADH == 2 ? cf.C / cf.B : 0.0, Gi = GRADH == 2 ? fd->G[k] : 0.0;
-  const double half_alpha = 0.5 * fd->alpha, beta = fd->beta, sigma = fd->sigma;
-  const int dimc = fd->dim;
+  const double half_alpha = 0.5 * fd->alpha, beta = fd->beta;
 #ifdef DISPH_SIMD
   const disph_v2d zero = DISPH_V2_SET1(0.0);
   disph_v2d ax = zero, ay = zero, az = zero, du = zero, dv = zero, dvz = zero,
@@ -420,17 +423,17 @@ int disph_forces_run(disph_ctx *ctx) {
     if (Fa) Fa[k] = ctx->alpha[k] * ctx->balsara[k];
   }
   const int vr = sch->needs_vrate;
-  P.fn = gradhn  ? (av ? force_gradhn_av : force_gradhn)
-         : gradh ? (av ? force_gradh_av : force_gradh)
-         : vr    ? (av ? force_avg_av_zdiv : force_avg_zdiv)
-                 : (av ? force_avg_av : force_avg);
+#define FORCE_PICK(SFX)                                                                       \
+  (gradhn  ? (av ? force_gradhn_av##SFX : force_gradhn##SFX)                                  \
+   : gradh ? (av ? force_gradh_av##SFX : force_gradh##SFX)                                    \
+   : vr    ? (av ? force_avg_av_zdiv##SFX : force_avg_zdiv##SFX)                              \
+           : (av ? force_avg_av##SFX : force_avg##SFX))
 #ifdef DISPH_WIDE_FORCES
-  if (disph_scan_get_level() >= 1)
-    P.fn = gradhn  ? (av ? force_gradhn_av_avx2 : force_gradhn_avx2)
-           : gradh ? (av ? force_gradh_av_avx2 : force_gradh_avx2)
-           : vr    ? (av ? force_avg_av_zdiv_avx2 : force_avg_zdiv_avx2)
-                   : (av ? force_avg_av_avx2 : force_avg_avx2);
+  P.fn = disph_scan_get_level() >= 1 ? FORCE_PICK(_avx2) : FORCE_PICK();
+#else
+  P.fn = FORCE_PICK();
 #endif
+#undef FORCE_PICK
   P.g[0] = ctx->param[DISPH_PARAM_EXT_ACC_X];
   P.g[1] = dim > 1 ? ctx->param[DISPH_PARAM_EXT_ACC_Y] : 0;
   P.g[2] = dim > 2 ? ctx->param[DISPH_PARAM_EXT_ACC_Z] : 0;

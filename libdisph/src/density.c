@@ -95,11 +95,12 @@ __attribute__((target("avx512f"))) static void list_tail_wide(scratch *s, const 
   }
 }
 
-/* The same four entries at a time with AVX2 (gathers of the weights, the
- * padding's weight 0; the roots correctly rounded: the same bits). */
-__attribute__((target("avx2"))) static void list_tail4(scratch *s, const disph_cand *b,
-                                                       const double *sw) {
-  const int nl = s->nl, nlp = s->nlp;
+/* The same four entries at a time with AVX2 (the roots correctly rounded:
+ * the same bits), for the real entries in blocks of four; returns how many
+ * it did (build_list does the rest and the padding). */
+__attribute__((target("avx2"))) static int list_tail4(scratch *s, const disph_cand *b,
+                                                      const double *sw) {
+  const int nl = s->nl;
   int m = 0;
   for (; m + 4 <= nl; m += 4) {
     const int *ix = s->ix + m;
@@ -110,11 +111,7 @@ __attribute__((target("avx2"))) static void list_tail4(scratch *s, const disph_c
       s->w2[m + 3] = sw[b->j[ix[3]]];
     _mm256_storeu_pd(s->r + m, _mm256_sqrt_pd(_mm256_loadu_pd(s->r + m)));
   }
-  for (; m < nlp; m++) {
-    s->w[m] = m < nl ? b->a[s->ix[m]] : 0.0;
-    if (sw) s->w2[m] = m < nl ? sw[b->j[s->ix[m]]] : 0.0;
-    s->r[m] = sqrt(s->r[m]);
-  }
+  return m;
 }
 #endif
 
@@ -137,34 +134,32 @@ static int build_list(scratch *s, const disph_cand *b, const double *xi, double 
   for (; nlp % DISPH_LANES; nlp++) rl[nlp] = 4.0 * R2, il[nlp] = 0; /* r = 2R, w = 0 */
   s->nl = nl;
   s->nlp = nlp;
+  int m0 = 0; /* entries whose weights and roots are done (a multiple of 4) */
 #ifdef DISPH_WIDE_LISTS
   if (disph_wide_sums == 2) {
     list_tail_wide(s, b, sw);
     return 0;
   }
-  if (disph_wide_sums == 1) {
-    list_tail4(s, b, sw);
-    return 0;
-  }
+  if (disph_wide_sums == 1) m0 = list_tail4(s, b, sw);
 #endif
   const double *restrict ba = b->a;
   double *restrict wl = s->w;
-  for (int m = 0; m < nlp; m++) wl[m] = m < nl ? ba[il[m]] : 0.0;
+  for (int m = m0; m < nlp; m++) wl[m] = m < nl ? ba[il[m]] : 0.0;
   if (sw) {
     const int *restrict bj = b->j;
     double *restrict w2 = s->w2;
-    for (int m = 0; m < nl; m++) w2[m] = sw[bj[il[m]]];
+    for (int m = m0; m < nl; m++) w2[m] = sw[bj[il[m]]];
     for (int m = nl; m < nlp; m++) w2[m] = 0.0;
   }
 #ifdef DISPH_SIMD
-  for (int m = 0; m < nlp; m += DISPH_LANES) {
+  for (int m = m0; m < nlp; m += DISPH_LANES) {
     disph_v2d v;
     DISPH_V2_LOAD(v, rl + m);
     v = disph_v2_sqrt(v);
     DISPH_V2_STORE(rl + m, v);
   }
 #else
-  for (int m = 0; m < nlp; m++) rl[m] = sqrt(rl[m]);
+  for (int m = m0; m < nlp; m++) rl[m] = sqrt(rl[m]);
 #endif
   return 0;
 }

@@ -340,6 +340,16 @@ __attribute__((target("avx2"))) static int cand_compact_avx2(
   return w;
 }
 
+/* the entries of block m (distances q) whose bits `in` sets, appended to the
+ * list at nl in order; returns the new length */
+__attribute__((target("avx2"))) static inline int list_pack4(double *rl, int *il, int nl,
+                                                            __m256d q, unsigned in, int m) {
+  store4_pd(rl + nl, q, pack4_pd(in));
+  _mm_storeu_si128((__m128i *)(il + nl),
+                   _mm_add_epi32(_mm_loadu_si128((const __m128i *)PACK4[in]), _mm_set1_epi32(m)));
+  return nl + __builtin_popcount(in);
+}
+
 /* disph_list_r / disph_list_f with AVX2: the scans' distances and masks,
  * the kept entries packed to the front with PACK4 */
 __attribute__((target("avx2"))) static int list_r_avx2(
@@ -352,10 +362,7 @@ __attribute__((target("avx2"))) static int list_r_avx2(
   for (; m + 4 <= n; m += 4) {
     const __m256d q = dist2_avx2(bx + m, by + m, bz + m, X, Y, Z);
     const unsigned in = (unsigned)_mm256_movemask_pd(_mm256_cmp_pd(q, R, _CMP_LT_OQ));
-    store4_pd(rl + nl, q, pack4_pd(in));
-    _mm_storeu_si128((__m128i *)(il + nl),
-                     _mm_add_epi32(_mm_loadu_si128((const __m128i *)PACK4[in]), _mm_set1_epi32(m)));
-    nl += __builtin_popcount(in);
+    nl = list_pack4(rl, il, nl, q, in, m);
   }
   if (m < n) {
     const uint64_t word = scan_r_c(bx + m, by + m, bz + m, n - m, x0, y0, z0, R2, scratch + m);
@@ -377,10 +384,7 @@ __attribute__((target("avx2"))) static int list_f_avx2(
         _mm256_or_pd(_mm256_cmp_pd(q, Hi, _CMP_LT_OQ),
                      _mm256_cmp_pd(q, _mm256_loadu_pd(H2 + m), _CMP_LT_OQ)),
         _mm256_cmp_pd(q, zero, _CMP_GT_OQ)));
-    store4_pd(rl + nl, q, pack4_pd(in));
-    _mm_storeu_si128((__m128i *)(il + nl),
-                     _mm_add_epi32(_mm_loadu_si128((const __m128i *)PACK4[in]), _mm_set1_epi32(m)));
-    nl += __builtin_popcount(in);
+    nl = list_pack4(rl, il, nl, q, in, m);
   }
   if (m < n) {
     const uint64_t word =

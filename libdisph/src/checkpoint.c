@@ -94,24 +94,18 @@ DISPH_API int disph_checkpoint_save(const disph_ctx *ctx_c, void *buf, size_t si
   for (int d = 0; d < 3; d++)
     s.box_lo[d] = ctx->box_lo[d], s.box_len[d] = ctx->box_len[d], s.periodic[d] = ctx->periodic[d];
   memcpy(p, &s, sizeof s), p += sizeof s;
-  /* an optional array not allocated (fields.h) is saved as its fill value */
-#define PUT_D(m, nc, id, name, kind, check, need, fill)                      \
-  if (DISPH_NEED_##need == DISPH_NEED_DERIVED) { /* dt, as get_field gives it */ \
-    for (size_t k = 0; k < n; k++) {                                         \
-      const double dv = disph_courant_dt(ctx, k);                            \
-      memcpy(p + k * sizeof dv, &dv, sizeof dv);                             \
-    }                                                                        \
-  } else if (!ctx->m && DISPH_NEED_##need == DISPH_NEED_EOSP) { /* P = (g-1) q */ \
-    for (size_t k = 0; k < n; k++) {                                         \
-      const double pv = disph_P(ctx, k);                                     \
-      memcpy(p + k * sizeof pv, &pv, sizeof pv);                             \
-    }                                                                        \
-  } else if (ctx->m) {                                                       \
-    memcpy(p, ctx->m, (size_t)(nc) * n * sizeof(double));                   \
-  } else {                                                                   \
-    const double fv = (fill);                                                \
-    for (size_t i = 0; i < (size_t)(nc) * n; i++) memcpy(p + i * sizeof fv, &fv, sizeof fv); \
-  }                                                                          \
+  /* each array as get_field reads it (disph_array_value: a derived one
+   * computed, an optional one not allocated its fill value, fields.h) */
+#define PUT_D(m, nc, id, name, kind, check, need, fill)                           \
+  if (ctx->m && DISPH_NEED_##need != DISPH_NEED_DERIVED) {                        \
+    memcpy(p, ctx->m, (size_t)(nc) * n * sizeof(double));                         \
+  } else {                                                                        \
+    for (size_t k = 0; k < n; k++)                                                \
+      for (int c = 0; c < (nc); c++) {                                            \
+        const double v = disph_array_value(ctx, ctx->m, nc, DISPH_NEED_##need, fill, k, c); \
+        memcpy(p + ((size_t)(nc) * k + (size_t)c) * sizeof v, &v, sizeof v);       \
+      }                                                                           \
+  }                                                                               \
   p += (size_t)(nc) * n * sizeof(double);
 #define PUT_I(m, id, name, kind)              \
   memcpy(p, ctx->m, n * sizeof(int32_t));     \
@@ -207,17 +201,7 @@ DISPH_API int disph_checkpoint_load(disph_ctx *ctx, const void *buf, size_t size
   /* P of disph, where it is (gamma - 1) q throughout: not held (fields.h EOSP) */
   if (!fail && tmp.P) {
     const disph_scheme_def *sch = disph_scheme_get(disph_ctx_ipar(&tmp, DISPH_PARAM_SCHEME));
-    if (sch && !sch->uses_eos) {
-      double *P = tmp.P;
-      tmp.P = NULL;
-      size_t k = 0;
-      for (; k < n; k++) {
-        const double d = disph_P(&tmp, k);
-        if (memcmp(&d, &P[k], sizeof d)) break;
-      }
-      if (k < n) tmp.P = P;
-      else free(P);
-    }
+    if (sch && !sch->uses_eos) disph_P_unhold(&tmp);
   }
   tmp.order = disph_malloc(n * sizeof(int));
   tmp.rank = disph_malloc(n * sizeof(int));

@@ -354,6 +354,18 @@ static inline double disph_P(const disph_ctx *ctx, size_t k) {
   return ctx->P ? ctx->P[k] : (ctx->param[DISPH_PARAM_GAMMA] - 1.0) * ctx->S[k];
 }
 
+/* What component c of particle k of a double array of fields.h (a, with nc
+ * components, its need and fill) reads as wherever the context is read out
+ * (get_field, checkpoints, ghost records): a derived field (dt) computed, a
+ * held array its value, an absent P (disph) computed, another absent array
+ * its fill. */
+static inline double disph_array_value(const disph_ctx *ctx, const double *a, int nc, int need,
+                                       double fill, size_t k, int c) {
+  if (need == DISPH_NEED_DERIVED) return disph_courant_dt(ctx, k);
+  if (a) return a[(size_t)nc * k + c];
+  return need == DISPH_NEED_EOSP ? disph_P(ctx, k) : fill;
+}
+
 /* density.c, forces.c */
 struct disph_scheme_def;
 /* restore_h: a failed pass restores h (0: the caller restores it itself) */
@@ -442,8 +454,14 @@ size_t disph_first_bad(const disph_ctx *ctx,
  * id, or an optional array of fields.h not allocated: it reads as its fill
  * value); the member holding it */
 double *disph_field_ptr(const disph_ctx *ctx, int field);
-/* what such a field reads as while its array is not allocated (fill) */
+/* what such a field reads as while its array is not allocated (fill), and
+ * its need (fields.h) */
 double disph_field_fill(int field);
+int disph_field_need(int field);
+/* Free a held P (fields.h EOSP) that reads for every particle as the one
+ * derived from S (disph_P without it): the caller knows the scheme's P is
+ * not the EOS's. */
+void disph_P_unhold(disph_ctx *ctx);
 double **disph_field_slot(disph_ctx *ctx, int field);
 /* Allocate the optional arrays of fields.h that the configuration of ctx
  * uses and are not yet allocated (each holding its fill value); DISPH_OK or

@@ -133,12 +133,9 @@ DISPH_API int disph_ghost_pack(const disph_ctx *ctx_c, int pass, size_t nidx, co
       const size_t k = (size_t)ctx->rank[idx[a]];
       double *o = buf + a * STATE_SIZE;
       *o++ = word;
-#define PACK_D(m, nc, id, name, kind, check, need, fill)                                  \
-  for (int c = 0; c < (nc); c++)                                                          \
-    *o++ = DISPH_NEED_##need == DISPH_NEED_DERIVED ? disph_courant_dt(ctx, k)             \
-           : ctx->m                               ? ctx->m[(size_t)(nc) * k + c]          \
-           : DISPH_NEED_##need == DISPH_NEED_EOSP ? disph_P(ctx, k)                       \
-                                                  : (fill);
+#define PACK_D(m, nc, id, name, kind, check, need, fill) \
+  for (int c = 0; c < (nc); c++)                         \
+    *o++ = disph_array_value(ctx, ctx->m, nc, DISPH_NEED_##need, fill, k, c);
 #define PACK_I(m, id, name, kind) *o++ = (double)ctx->m[k];
       DISPH_DOUBLE_ARRAYS(PACK_D)
       DISPH_INT_ARRAYS(PACK_I)
@@ -165,9 +162,10 @@ DISPH_API int disph_ghost_pack(const disph_ctx *ctx_c, int pass, size_t nidx, co
         *o++ = ctx->S[k] * sch->q_per_S(ctx, k);
       } else {
         const int nc = ncomp(f[i]);
-        const double *src = disph_field_ptr(ctx, f[i]); /* NULL: not allocated, its fill */
-        const double fv = f[i] == DISPH_FIELD_P ? disph_P(ctx, k) : disph_field_fill(f[i]);
-        for (int c = 0; c < nc; c++) *o++ = src ? src[(size_t)nc * k + c] : fv;
+        const double *src = disph_field_ptr(ctx, f[i]); /* NULL: not allocated */
+        const double fv = disph_field_fill(f[i]);
+        const int need = disph_field_need(f[i]);
+        for (int c = 0; c < nc; c++) *o++ = disph_array_value(ctx, src, nc, need, fv, k, c);
       }
     }
   }
@@ -288,17 +286,7 @@ static int unpack_state(disph_ctx *ctx, size_t nidx, const size_t *idx, const do
   }
   for (size_t k = 0; k < n; k++) /* unused vector components are 0 */
     for (int c = ctx->dim; c < 3; c++) ctx->pos[3 * k + c] = ctx->vel[3 * k + c] = 0.0;
-  if (p_absent && ctx->P) { /* disph's P, (gamma - 1) q throughout: not held (fields.h EOSP) */
-    double *P = ctx->P;
-    ctx->P = NULL;
-    size_t k = 0;
-    for (; k < n; k++) {
-      const double d = disph_P(ctx, k);
-      if (!same_bits(d, P[k])) break;
-    }
-    if (k < n) ctx->P = P;
-    else free(P);
-  }
+  if (p_absent) disph_P_unhold(ctx); /* disph's P, (gamma - 1) q throughout: not held */
   const size_t na = ctx->nactive;
   ctx->nactive = 1; /* keep every result through the re-sort */
   rc = disph_cells_build(ctx);

@@ -164,6 +164,30 @@ double disph_field_fill(int field) {
   }
 }
 
+int disph_field_need(int field) {
+  switch (field) {
+#define CASE_NEED(m, nc, id, name, kind, check, need, fill) \
+  case id: return DISPH_NEED_##need;
+    DISPH_PUBLIC_DOUBLE_ARRAYS(CASE_NEED)
+#undef CASE_NEED
+  default: return DISPH_NEED_ALWAYS;
+  }
+}
+
+void disph_P_unhold(disph_ctx *ctx) {
+  double *P = ctx->P;
+  if (!P) return;
+  ctx->P = NULL; /* disph_P now derives it */
+  for (size_t k = 0; k < ctx->n; k++) {
+    const double d = disph_P(ctx, k);
+    if (memcmp(&d, &P[k], sizeof d)) {
+      ctx->P = P;
+      return;
+    }
+  }
+  free(P);
+}
+
 DISPH_API int disph_set_particles(disph_ctx *ctx, size_t n, const double *pos, const double *vel,
                                   const double *mass, const double *u, const double *h) {
   if (!ctx) return DISPH_ERR_INVALID_ARG;
@@ -454,15 +478,13 @@ DISPH_API int disph_get_field(const disph_ctx *ctx_c, int field, size_t n, doubl
   const double *src = disph_field_ptr(ctx, field);
   const int is_q = field == DISPH_FIELD_Q;
   const int all = is_state_field(field) || ctx->nactive == 0;
-  const double fill = disph_field_fill(field); /* an array not allocated (fields.h) */
+  /* an array not allocated, or derived (fields.h) */
+  const double fill = disph_field_fill(field);
+  const int need = disph_field_need(field);
   for (size_t k = 0; k < n; k++) {
     if (!all && !ctx->active[k]) continue;
     const size_t i = (size_t)ctx->order[k];
-    if (field == DISPH_FIELD_DT || (field == DISPH_FIELD_P && !src)) { /* derived (fields.h) */
-      out[i] = field == DISPH_FIELD_DT ? disph_courant_dt(ctx, k) : disph_P(ctx, k);
-      continue;
-    }
-    for (int c = 0; c < nc; c++) out[i * nc + c] = src ? src[k * nc + c] : fill;
+    for (int c = 0; c < nc; c++) out[i * nc + c] = disph_array_value(ctx, src, nc, need, fill, k, c);
     if (is_q) out[i] *= sch->q_per_S(ctx, k);
   }
   disph_ctx_clear_error(ctx);

@@ -338,6 +338,14 @@ static int cells_build(disph_ctx *ctx) {
   } arr[] = {DISPH_DOUBLE_ARRAYS(LIST_D)};
 #undef LIST_D
   enum { NA = sizeof arr / sizeof arr[0] };
+  /* The Cullen & Dehnen switch reads two results of the last passes after
+   * the re-sort: div v (its R, at the start of the density pass) and vsig
+   * (its alpha update, between the density and the force pass of a step).
+   * Both move with the particles then, like the state.  (Left in place they
+   * gave a particle the values of whichever particle had held its slot
+   * before, so alpha depended on the order in memory.) */
+  const int cullen = disph_ctx_ipar(ctx, DISPH_PARAM_AV_SWITCH) == DISPH_AV_SWITCH_CULLEN;
+#define MOVES(i) (keep || arr[i].state || (cullen && (arr[i].a == &ctx->vsig || arr[i].a == &ctx->divv)))
   int32_t **iarr[] = {
 #define LIST_I(m, id, name, kind) &ctx->m,
       DISPH_INT_ARRAYS(LIST_I)
@@ -388,7 +396,7 @@ static int cells_build(disph_ctx *ctx) {
       int gc[2], go[2], ng = 0;
       for (; i < NA && ng < 2; i++, c0 = 0) {
         double *a = *arr[i].a;
-        if (!a || !(keep || arr[i].state)) continue;
+        if (!a || !MOVES(i)) continue;
         for (; c0 < arr[i].nc && ng < 2; c0++) ga[ng] = a, gc[ng] = arr[i].nc, go[ng] = c0, ng++;
         if (c0 < arr[i].nc) break; /* the rest of arr[i] in the next group */
       }
@@ -406,6 +414,7 @@ static int cells_build(disph_ctx *ctx) {
       }
     }
   }
+#undef MOVES
   if (!keep) ctx->have_density = ctx->have_forces = 0;
   int rc;
 

@@ -87,3 +87,34 @@ def test_switch_results_do_not_depend_on_threads():
             ctx.step(1.0)
         out.append((ctx.get("alpha").tobytes(), ctx.get("acc").tobytes()))
     assert out[0] == out[1]
+
+
+@pytest.mark.parametrize("sw", [1, 2])
+def test_switch_follows_the_particles_through_the_re_sort(sw):
+    """alpha must not depend on where a particle sits in memory.  With an
+    active subset that holds every particle the library keeps every result
+    attached to its particle through the re-sort; without one, the results
+    are left in place and recomputed.  The Cullen & Dehnen switch reads two
+    of them before they are recomputed (vsig and div v of the last passes),
+    so both runs must agree bit for bit.  (They did not, by up to 0.055 in
+    alpha after 5 steps, while those two stayed in their memory slots.)"""
+    rng = np.random.default_rng(3)
+    n1 = 24
+    g = (np.arange(n1) + 0.5) / n1
+    x, y = np.meshgrid(g, g, indexing="ij")
+    pos = np.column_stack([x.ravel(), y.ravel()]) + 0.1 / n1 * (rng.random((n1 * n1, 2)) - 0.5)
+    # a flow that moves particles across key boundaries (their slots change)
+    vel = 2.0 * np.column_stack([np.sin(2 * np.pi * pos[:, 1]), 0.3 * np.cos(2 * np.pi * pos[:, 0])])
+    out = []
+    for subset in (False, True):
+        ctx = disph.Context(scheme="disph", dim=2, box=1.0, periodic=True, av_switch=sw)
+        n = len(pos)
+        ctx.set_particles(pos, vel, mass=1.0 / n, u=1.0, h=1.5 / n1)
+        if subset:
+            ctx.set_active(np.arange(n))
+        for _ in range(5):
+            ctx.step(2e-3)
+        out.append((ctx.get("alpha"), ctx.get("vel")))
+    assert not np.array_equal(out[0][0], np.full(len(pos), out[0][0][0]))  # alpha varies
+    assert np.array_equal(out[0][0], out[1][0])
+    assert np.array_equal(out[0][1], out[1][1])

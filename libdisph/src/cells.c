@@ -307,27 +307,41 @@ static int cells_build(disph_ctx *ctx) {
       ks.scale[d] = (double)(1u << KEY_BITS) / (0.5 * b - 0.5 * a);
     }
   }
-  /* in the context's pass buffer (kept between calls), 28 bytes a particle
-   * (no more than the force pass's coefficients): the keys, 2 doubles a
-   * particle that first hold the sort's second key and index arrays, then
-   * the re-sort's scratch (below), and the permutation */
-  uint64_t *key = disph_ws_take(ctx, DISPH_WS_PASS, n * (3 * sizeof(double) + sizeof(int)));
-  if (!key) return disph_ctx_seterr(ctx, DISPH_ERR_NOMEM, "out of memory sorting particles (n = %zu)", n);
-  double *scr = (double *)(key + n);
-  int *perm = (int *)(scr + 2 * n);
+  /* Results follow the particles through the re-sort only if some of them
+   * will survive the next pass (an active subset or caller-set ghost
+   * values); otherwise every result is recomputed (below). */
+  const int keep = ctx->nactive > 0;
+  /* 28 bytes a particle of scratch: the keys, 2 doubles a particle that
+   * first hold the sort's second key and index arrays, then the re-sort's
+   * scratch (below), and the permutation.  When no result is kept, ACC (3
+   * doubles a particle: the keys and the 2 doubles) and DUDT (the
+   * permutation) hold it: they do not move, the next force pass overwrites
+   * them, and nothing reads them before (so the sort adds nothing to the
+   * step's peak memory).  Otherwise the context's pass buffer (kept between
+   * calls) holds it. */
+  uint64_t *key;
+  double *scr;
+  int *perm;
+  if (!keep && ctx->acc && ctx->dudt) {
+    ctx->have_forces = 0; /* from here, whatever happens */
+    key = (uint64_t *)ctx->acc, scr = ctx->acc + n, perm = (int *)ctx->dudt;
+  } else {
+    key = disph_ws_take(ctx, DISPH_WS_PASS, n * (3 * sizeof(double) + sizeof(int)));
+    if (!key) return disph_ctx_seterr(ctx, DISPH_ERR_NOMEM, "out of memory sorting particles (n = %zu)", n);
+    scr = (double *)(key + n);
+    perm = (int *)(scr + 2 * n);
+  }
   const int bits = KEY_BITS * dim;
   if (sorted_keys(ctx, &ks, key, perm, (uint64_t *)scr, (int *)(scr + n), n, bits, nt))
     return disph_ctx_seterr(ctx, DISPH_ERR_NOMEM, "out of memory sorting particles (n = %zu)", n);
   /* Apply the permutation (perm maps new -> old internal index) to the
-   * particle state.  Results follow the particles only if some of them will
-   * survive the next pass (an active subset or caller-set ghost values);
-   * otherwise every result is recomputed and is not worth moving.  The
+   * particle state, and to the results if kept (they are not worth moving
+   * otherwise).  The
    * arrays are gathered into one scratch buffer (2 doubles a particle) and
    * copied back, two components at a time: the re-sort holds that much
    * extra memory, not a second copy of the state.  The
    * scratch is allocated before anything moves, so that running out of
    * memory leaves the state as it was. */
-  const int keep = ctx->nactive > 0;
   /* every double array of the field table (fields.h): state always,
    * results only when kept */
 #define LIST_D(m, nc, id, name, kind, check, need, fill) {&ctx->m, nc, KIND_##kind == KIND_STATE},

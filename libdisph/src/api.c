@@ -100,6 +100,22 @@ static void describe_neighbours(disph_ctx *ctx, size_t k, char *buf, size_t len)
              cnt, R, ctx->order[jmin], sqrt(rmin), sqrt(rmin) / ctx->h[k], umin, umax);
 }
 
+/* The size of disph_step's work buffer (DISPH_WS_STEP): the backup of pos,
+ * vel, u, h (and Z, and alpha with a viscosity switch) in the caller's order,
+ * the half-kicked v, u (and Z), and with a switch div v twice. */
+static size_t step_ws_doubles(const disph_ctx *ctx, size_t *NBp, size_t *NVp) {
+  const disph_scheme_def *sch = disph_scheme_get(disph_ctx_ipar(ctx, DISPH_PARAM_SCHEME));
+  const int gd = sch && sch->kick_weight != NULL; /* the scheme evolves its weight Z */
+  const int sw = disph_ctx_ipar(ctx, DISPH_PARAM_AV_SWITCH) != DISPH_AV_SWITCH_NONE;
+  const size_t NB = gd ? 9 : 8, NV = gd ? 5 : 4;
+  if (NBp) *NBp = NB;
+  if (NVp) *NVp = NV;
+  return NB + (sw ? 1 : 0) + NV + (sw ? 2 : 0);
+}
+size_t disph_step_ws_bytes(const disph_ctx *ctx) {
+  return step_ws_doubles(ctx, NULL, NULL) * ctx->n * sizeof(double);
+}
+
 DISPH_API int disph_step(disph_ctx *ctx, double dt_max, double *dt_taken) {
   int rc = check_ready(ctx);
   if (rc) return rc;
@@ -141,7 +157,8 @@ DISPH_API int disph_step(disph_ctx *ctx, double dt_max, double *dt_taken) {
   const disph_scheme_def *sch = disph_scheme_get(disph_ctx_ipar(ctx, DISPH_PARAM_SCHEME));
   const int gd = sch->kick_weight != NULL; /* the scheme evolves its weight Z */
   /* backup: pos, vel, u, h (and Z); half step: v, u (and Z) */
-  const size_t NB = gd ? 9 : 8, NV = gd ? 5 : 4;
+  size_t NB, NV;
+  const size_t nws = step_ws_doubles(ctx, &NB, &NV);
   double dt = dt_max;
   size_t kmin = n; /* the particle that sets dt, and by which criterion */
   int why = 0;
@@ -225,7 +242,7 @@ DISPH_API int disph_step(disph_ctx *ctx, double dt_max, double *dt_taken) {
    * for div v in sorted order */
   /* in the context's step buffer (kept between steps): bk, vh, dv0, al0 */
   const size_t nbk = NB + (sw ? 1 : 0);
-  double *bk = disph_ws_take(ctx, DISPH_WS_STEP, (nbk + NV + (sw ? 2 : 0)) * n * sizeof *bk);
+  double *bk = disph_ws_take(ctx, DISPH_WS_STEP, nws * n * sizeof *bk);
   if (!bk) {
     free(cr);
     rc = disph_ctx_seterr(ctx, DISPH_ERR_NOMEM, "out of memory in disph_step");

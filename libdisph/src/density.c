@@ -652,10 +652,16 @@ int disph_density_pass(disph_ctx *ctx, const disph_scheme_def *sch) {
   const int hnum = p->hnum = disph_ctx_ipar(ctx, DISPH_PARAM_H_WEIGHT) == DISPH_H_WEIGHT_NUMBER;
   /* wts: weights of the h constraint; sw: of the smoothed sum S (the same
    * unless h comes from the number density). */
-  /* in the context's pass buffer (kept between passes), with sign(div v) m
-   * of the last pass for the Cullen & Dehnen switch */
+  /* with sign(div v) m of the last pass for the Cullen & Dehnen switch; in
+   * ACC (3 doubles a particle) when every particle is active: the force pass
+   * that follows overwrites it, and nothing reads it before (the callers
+   * have invalidated the forces), so the pass adds nothing to the peak
+   * memory of a step; otherwise (inactive particles keep their
+   * accelerations) in the context's pass buffer (kept between passes) */
   const size_t nws = (hnum ? 2 : 1) + (p->cullen ? 1 : 0);
-  double *wts = disph_ws_take(ctx, DISPH_WS_PASS, nws * n * sizeof *wts);
+  double *wts = ctx->nactive == 0 && ctx->acc && nws <= 3
+                    ? ctx->acc
+                    : disph_ws_take(ctx, DISPH_WS_PASS, nws * n * sizeof *wts);
   if (!wts) return disph_ctx_seterr(ctx, DISPH_ERR_NOMEM, "out of memory in the density pass");
   double *sw = hnum ? wts + n : wts;
   /* The outputs are written in place, an active particle's by the thread of
@@ -776,7 +782,15 @@ int disph_density_run(disph_ctx *ctx, int restore_h) {
   ctx->have_density = ctx->have_forces = 0;
   double *h0 = NULL;
   if (restore_h) {
-    h0 = disph_malloc(n * sizeof *h0);
+    /* in the step's work buffer, at the step's size: the callers that restore
+     * h here (disph_compute_density, the opening passes of a step) hold no
+     * backup in it, and a step then reuses it.  (A buffer of its own, or a
+     * smaller slot that the step frees again, left its pages in the heap,
+     * resident: 8 bytes a particle on top of a step's peak.  The pages
+     * beyond h0 stay untouched until a step.) */
+    size_t bytes = disph_step_ws_bytes(ctx);
+    if (bytes < n * sizeof *h0) bytes = n * sizeof *h0;
+    h0 = disph_ws_take(ctx, DISPH_WS_STEP, bytes);
     if (!h0) return disph_ctx_seterr(ctx, DISPH_ERR_NOMEM, "out of memory in the density pass");
     memcpy(h0, ctx->h, n * sizeof *h0);
   }
@@ -785,6 +799,5 @@ int disph_density_run(disph_ctx *ctx, int restore_h) {
     memcpy(ctx->h, h0, n * sizeof *h0);
     disph_cells_refresh_h(ctx);
   }
-  free(h0);
   return rc;
 }

@@ -187,6 +187,10 @@ void *disph_malloc(size_t size);
  * caller never holds a slot across a call that takes the same slot. */
 enum { DISPH_WS_STEP = 0, DISPH_WS_PASS = 1 };
 void *disph_ws_take(disph_ctx *ctx, int slot, size_t bytes);
+/* api.c: the bytes disph_step takes of DISPH_WS_STEP in the current
+ * configuration (a pass that borrows the slot before a step takes as much,
+ * so that the step reuses it instead of freeing it to the heap) */
+size_t disph_step_ws_bytes(const disph_ctx *ctx);
 void *disph_calloc(size_t n, size_t size);
 void *disph_realloc(void *p, size_t size);
 void disph_test_alloc_fail_after(long k, int persist);
@@ -421,6 +425,10 @@ typedef struct disph_scheme_def {
   /* force coefficients of particle k (a function of its state and density
    * outputs alone: called more than once per pass, it gives the same bits) */
   void (*force_coeffs)(const disph_ctx *ctx, size_t k, disph_coeffs *c);
+  /* force_coeffs gives B = m u and D = B f / S (f = 1 where absent):
+   * the pair loop then forms B and D of a neighbour from m, u, f and S with
+   * the same operations instead of reading a buffer of them (disph) */
+  int coeffs_mu;
   /* the field Q (energy density q) of particle k is S_k times this */
   double (*q_per_S)(const disph_ctx *ctx, size_t k);
   /* Evolved weight (Z; NULL for schemes without one).  The force pass hands

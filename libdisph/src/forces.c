@@ -40,6 +40,10 @@ typedef struct fdata {
    * the pass's setup used when it held them (so the same bits) */
   const double *pos, *vel, *h;
   const double *B, *D, *G, *cs, *rho, *F, *mass;
+  /* with the scheme's coeffs_mu (MU): B = m u and D = B f / S of a
+   * neighbour formed from these (f only with grad-h's f, GRADH 1), the
+   * operations of its force_coeffs, instead of read from B and D */
+  const double *u, *S, *f;
   /* A_i, C_i (and E_i = C_i / B_i) of the particle whose pairs are summed:
    * its coefficients again (the same bits as the setup's) */
   const disph_ctx *ctx;
@@ -163,8 +167,10 @@ static int force_list(const disph_cand *b, double x0, double y0, double z0, doub
     const disph_v2d vy = vyi - (disph_v2d){vel[3 * j0 + 1], vel[3 * j1 + 1]};                 \
     const disph_v2d vz = vzi - (disph_v2d){vel[3 * j0 + 2], vel[3 * j1 + 2]};                 \
     PAIR_NORMS(disph_v2d, i2hj, nrmj, G2(h));                                                \
-    const disph_v2d Bj = G2(B), Dj = G2(D), csj = G2(cs);                                    \
-    const disph_v2d rhoj = G2(rho), Fj = G2(F), mj = G2(mass);                                \
+    const disph_v2d mj = G2(mass);                                                            \
+    const disph_v2d Bj = MU ? mj * G2(u) : G2(B);                                             \
+    const disph_v2d Dj = MU ? (GRADH == 1 ? Bj * G2(f) : Bj) / G2(S) : G2(D);                 \
+    const disph_v2d csj = G2(cs), rhoj = G2(rho), Fj = G2(F);                                 \
     const disph_v2d Gj = GRADH == 2 ? G2(G) : zero;                                           \
     PAIR_TERMS(disph_v2d, DISPH_SEL2, disph_v2_sqrt, disph_kernel_shape2, zero, KT, KD, ax,   \
                ay, az, du, dv, dvz, vsig);
@@ -210,8 +216,10 @@ static int force_list(const disph_cand *b, double x0, double y0, double z0, doub
     const disph_v4d vz =                                                                      \
         vzi - (disph_v4d){vel[3 * j0 + 2], vel[3 * j1 + 2], vel[3 * j2 + 2], vel[3 * j3 + 2]}; \
     PAIR_NORMS(disph_v4d, i2hj, nrmj, G4(h));                                                \
-    const disph_v4d Bj = G4(B), Dj = G4(D), csj = G4(cs);                                    \
-    const disph_v4d rhoj = G4(rho), Fj = G4(F), mj = G4(mass);                                \
+    const disph_v4d mj = G4(mass);                                                            \
+    const disph_v4d Bj = MU ? mj * G4(u) : G4(B);                                             \
+    const disph_v4d Dj = MU ? (GRADH == 1 ? Bj * G4(f) : Bj) / G4(S) : G4(D);                 \
+    const disph_v4d csj = G4(cs), rhoj = G4(rho), Fj = G4(F);                                 \
     const disph_v4d Gj = GRADH == 2 ? G4(G) : zero4;                                          \
     disph_v4d tax = zero4, tay = zero4, taz = zero4, tdu = zero4, tdv = zero4, tdz = zero4,   \
               tvs = (disph_v4d){-INFINITY, -INFINITY, -INFINITY, -INFINITY};                  \
@@ -240,8 +248,10 @@ static int force_list(const disph_cand *b, double x0, double y0, double z0, doub
       const double dx = xs - bx[bm], dy = ys - by[bm], dz = zs - bz[bm];                      \
       const double vx = vxi - vel[3 * j], vy = vyi - vel[3 * j + 1], vz = vzi - vel[3 * j + 2]; \
       PAIR_NORMS(double, i2hj, nrmj, fd->h[j]);                                               \
-      const double Bj = fd->B[j], Dj = fd->D[j];                                              \
-      const double csj = fd->cs[j], rhoj = fd->rho[j], Fj = fd->F[j], mj = fd->mass[j];       \
+      const double mj = fd->mass[j];                                                          \
+      const double Bj = MU ? mj * fd->u[j] : fd->B[j];                                        \
+      const double Dj = MU ? (GRADH == 1 ? Bj * fd->f[j] : Bj) / fd->S[j] : fd->D[j];         \
+      const double csj = fd->cs[j], rhoj = fd->rho[j], Fj = fd->F[j];                         \
       const double Gj = GRADH == 2 ? fd->G[j] : 0.0;                                          \
       PAIR_TERMS(double, DISPH_SEL1, SQRT1, disph_kernel_shape, 0.0, KT, KD, ax[q], ay[q],    \
                  az[q], du[q], dv[q], dvz[q], vsig[q]);                                        \
@@ -250,7 +260,7 @@ static int force_list(const disph_cand *b, double x0, double y0, double z0, doub
 
 static inline __attribute__((always_inline)) int force_one(const fdata *fd, const disph_cand *b, size_t k, int self, fout *o,
                             flist *l, const int GRADH, const int AV, const int ZDIV,
-                            const int WIDE) {
+                            const int WIDE, const int MU) {
   const double *xi = fd->pos + 3 * k, *vi = fd->vel + 3 * k, *restrict vel = fd->vel;
   int nreal;
   disph_coeffs cf;
@@ -295,22 +305,27 @@ static inline __attribute__((always_inline)) int force_one(const fdata *fd, cons
   return 0;
 }
 
-#define FORCE_VARIANT(name, G, A, Z, W)                                                       \
+#define FORCE_VARIANT(name, G, A, Z, W, M)                                                    \
   static int name(const fdata *f, const disph_cand *b, size_t k, int self, fout *o,         \
                   flist *l) {                                                                 \
-    return force_one(f, b, k, self, o, l, G, A, Z, W);                                        \
+    return force_one(f, b, k, self, o, l, G, A, Z, W, M);                                     \
   }
-#define FORCE_VARIANTS(SFX, ATTR, W)                                                             \
-  ATTR FORCE_VARIANT(force_gradh_av##SFX, 1, 1, 0, W)                                            \
-  ATTR FORCE_VARIANT(force_gradh##SFX, 1, 0, 0, W)                                               \
+/* the six loops of a coefficient source: MS empty (B, D from the buffer)
+ * or _mu (formed in the pair loop, coeffs_mu) */
+#define FORCE_VARIANTS6(SFX, ATTR, W, M, MS)                                                     \
+  ATTR FORCE_VARIANT(force_gradh_av##MS##SFX, 1, 1, 0, W, M)                                     \
+  ATTR FORCE_VARIANT(force_gradh##MS##SFX, 1, 0, 0, W, M)                                        \
   /* grad-h with a number-density h: the pair factor f_ij = 1 - G_i / B_j */                 \
-  ATTR FORCE_VARIANT(force_gradhn_av##SFX, 2, 1, 0, W)                                           \
-  ATTR FORCE_VARIANT(force_gradhn##SFX, 2, 0, 0, W)                                              \
-  ATTR FORCE_VARIANT(force_avg_av##SFX, 0, 1, 0, W)                                              \
-  ATTR FORCE_VARIANT(force_avg##SFX, 0, 0, 0, W)                                                 \
+  ATTR FORCE_VARIANT(force_gradhn_av##MS##SFX, 2, 1, 0, W, M)                                    \
+  ATTR FORCE_VARIANT(force_gradhn##MS##SFX, 2, 0, 0, W, M)                                       \
+  ATTR FORCE_VARIANT(force_avg_av##MS##SFX, 0, 1, 0, W, M)                                       \
+  ATTR FORCE_VARIANT(force_avg##MS##SFX, 0, 0, 0, W, M)
+#define FORCE_VARIANTS(SFX, ATTR, W)                                                             \
+  FORCE_VARIANTS6(SFX, ATTR, W, 0, )                                                           \
+  FORCE_VARIANTS6(SFX, ATTR, W, 1, _mu)                                                        \
   /* an evolved weight without grad-h also needs div v with grad W(h_i) alone */             \
-  ATTR FORCE_VARIANT(force_avg_av_zdiv##SFX, 0, 1, 1, W)                                         \
-  ATTR FORCE_VARIANT(force_avg_zdiv##SFX, 0, 0, 1, W)
+  ATTR FORCE_VARIANT(force_avg_av_zdiv##SFX, 0, 1, 1, W, 0)                                      \
+  ATTR FORCE_VARIANT(force_avg_zdiv##SFX, 0, 0, 1, W, 0)
 FORCE_VARIANTS(, , 0)
 #ifdef DISPH_WIDE_FORCES
 /* the same loops compiled for AVX2 (VEX encoding, 16 named registers for
@@ -387,16 +402,20 @@ int disph_forces_run(disph_ctx *ctx) {
   if (avsw) fd.alpha = 1.0; /* alpha_i enters through F' = alpha_i F_i */
   const int av = fd.alpha > 0;
   const int gradhn = gradh && disph_ctx_ipar(ctx, DISPH_PARAM_H_WEIGHT) == DISPH_H_WEIGHT_NUMBER;
-  /* the coefficient buffer: B, D, and alpha F (a viscosity switch) only when
-   * used: what the pair terms read of a neighbour beyond the particle arrays
-   * (A, C, C / B of the particle itself, (2h)^2, 1/(2h) and the gradient
-   * norm are computed again where needed) */
-  const size_t nbuf = 2 + (avsw ? 1 : 0);
+  /* B and D formed in the pair loop (coeffs_mu) where f is what the loop
+   * assumes: held with grad-h's f (GRADH 1), absent (1) otherwise */
+  const int mu = sch->coeffs_mu && !sch->needs_vrate && (gradh && !gradhn ? ctx->f != NULL : ctx->f == NULL);
+  /* the coefficient buffer: B, D (unless mu), and alpha F (a viscosity
+   * switch) only when used: what the pair terms read of a neighbour beyond
+   * the particle arrays (A, C, C / B of the particle itself, (2h)^2, 1/(2h)
+   * and the gradient norm are computed again where needed) */
+  const size_t nbuf = (mu ? 0 : 2) + (avsw ? 1 : 0);
   const int ew = sch->end_forces != NULL; /* the scheme reads the hydrodynamic du/dt */
   /* in the context's pass buffer (kept between passes): the coefficients,
-   * then the hydrodynamic du/dt */
-  double *buf = disph_ws_take(ctx, DISPH_WS_PASS, (nbuf + (ew ? 1 : 0)) * n * sizeof(double));
-  if (!buf) return disph_ctx_seterr(ctx, DISPH_ERR_NOMEM, "out of memory in the force pass");
+   * then the hydrodynamic du/dt; none at all for disph without a switch */
+  const size_t nb = nbuf + (ew ? 1 : 0);
+  double *buf = nb ? disph_ws_take(ctx, DISPH_WS_PASS, nb * n * sizeof(double)) : NULL;
+  if (nb && !buf) return disph_ctx_seterr(ctx, DISPH_ERR_NOMEM, "out of memory in the force pass");
   double *duh = ew ? buf + nbuf * n : NULL;
   /* The outputs are written in place (an active particle's by the thread of
    * its leaf; the pair loop reads none of them): from here until the pass
@@ -406,34 +425,42 @@ int disph_forces_run(disph_ctx *ctx) {
   ctx->have_forces = 0;
   fout o;
   o.acc = ctx->acc, o.dudt = ctx->dudt, o.vsig = ctx->vsig, o.duh = duh;
-  double *B = buf, *D = buf + n;
+  double *B = mu ? NULL : buf, *D = mu ? NULL : buf + n;
   fd.pos = ctx->pos, fd.vel = ctx->vel, fd.h = ctx->h;
   fd.B = B, fd.D = D, fd.G = ctx->G;
+  fd.u = ctx->u, fd.S = ctx->S, fd.f = ctx->f;
   fd.ctx = ctx, fd.coeffs = sch->force_coeffs;
   fd.cs = ctx->cs, fd.rho = ctx->rho, fd.F = ctx->balsara, fd.mass = ctx->mass;
   double *Fa = avsw ? buf + (nbuf - 1) * n : NULL; /* alpha_i F_i with a switch */
   if (Fa) fd.F = Fa;
   const int nt = DISPH_PAR_THREADS(ctx, n);
   (void)nt; /* unused without OpenMP */
+  if (!mu || Fa) {
 #pragma omp parallel for num_threads(nt) schedule(static)
-  for (size_t k = 0; k < n; k++) {
-    disph_coeffs cf;
-    sch->force_coeffs(ctx, k, &cf);
-    B[k] = cf.B, D[k] = cf.D;
-    if (Fa) Fa[k] = ctx->alpha[k] * ctx->balsara[k];
+    for (size_t k = 0; k < n; k++) {
+      if (!mu) {
+        disph_coeffs cf;
+        sch->force_coeffs(ctx, k, &cf);
+        B[k] = cf.B, D[k] = cf.D;
+      }
+      if (Fa) Fa[k] = ctx->alpha[k] * ctx->balsara[k];
+    }
   }
   const int vr = sch->needs_vrate;
+#define FORCE_PICK6(MS, SFX)                                                                  \
+  (gradhn  ? (av ? force_gradhn_av##MS##SFX : force_gradhn##MS##SFX)                          \
+   : gradh ? (av ? force_gradh_av##MS##SFX : force_gradh##MS##SFX)                            \
+           : (av ? force_avg_av##MS##SFX : force_avg##MS##SFX))
 #define FORCE_PICK(SFX)                                                                       \
-  (gradhn  ? (av ? force_gradhn_av##SFX : force_gradhn##SFX)                                  \
-   : gradh ? (av ? force_gradh_av##SFX : force_gradh##SFX)                                    \
-   : vr    ? (av ? force_avg_av_zdiv##SFX : force_avg_zdiv##SFX)                              \
-           : (av ? force_avg_av##SFX : force_avg##SFX))
+  (mu ? FORCE_PICK6(_mu, SFX)                                                                 \
+   : !gradh && vr ? (av ? force_avg_av_zdiv##SFX : force_avg_zdiv##SFX) : FORCE_PICK6(, SFX))
 #ifdef DISPH_WIDE_FORCES
   P.fn = disph_scan_get_level() >= 1 ? FORCE_PICK(_avx2) : FORCE_PICK();
 #else
   P.fn = FORCE_PICK();
 #endif
 #undef FORCE_PICK
+#undef FORCE_PICK6
   P.g[0] = ctx->param[DISPH_PARAM_EXT_ACC_X];
   P.g[1] = dim > 1 ? ctx->param[DISPH_PARAM_EXT_ACC_Y] : 0;
   P.g[2] = dim > 2 ? ctx->param[DISPH_PARAM_EXT_ACC_Z] : 0;

@@ -33,7 +33,7 @@ static void disph_force_coeffs(const disph_ctx *ctx, size_t k, disph_coeffs *c) 
   c->A = gm1u * f / ctx->S[k];
   c->B = U;
   c->C = gm1u;
-  c->D = U * f / ctx->S[k];
+  c->D = U * f / ctx->S[k]; /* coeffs_mu: the pair loop forms B and D so (forces.c) */
 }
 
 static double disph_q_per_S(const disph_ctx *ctx, size_t k) {
@@ -53,6 +53,7 @@ const disph_scheme_def disph_scheme_disph = {
     .prepare = disph_prepare,
     .finalise_density = disph_finalise_density,
     .force_coeffs = disph_force_coeffs,
+    .coeffs_mu = 1,
     .q_per_S = disph_q_per_S,
     .ghost_density_fields = disph_ghost_density,
     .ghost_force_fields = disph_ghost_force,

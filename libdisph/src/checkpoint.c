@@ -94,15 +94,17 @@ DISPH_API int disph_checkpoint_save(const disph_ctx *ctx_c, void *buf, size_t si
   for (int d = 0; d < 3; d++)
     s.box_lo[d] = ctx->box_lo[d], s.box_len[d] = ctx->box_len[d], s.periodic[d] = ctx->periodic[d];
   memcpy(p, &s, sizeof s), p += sizeof s;
-  /* each array as get_field reads it (disph_array_value: a derived one
-   * computed, an optional one not allocated its fill value, fields.h) */
+  /* each array as get_field reads it (disph_array_saved: a derived one
+   * computed, an optional one not allocated its fill value, fields.h; ACC
+   * and DUDT without a current force pass their fill) */
 #define PUT_D(m, nc, id, name, kind, check, need, fill)                           \
-  if (ctx->m && DISPH_NEED_##need != DISPH_NEED_DERIVED) {                        \
+  if (ctx->m && DISPH_NEED_##need != DISPH_NEED_DERIVED &&                        \
+      !(!ctx->have_forces && (ctx->m == ctx->acc || ctx->m == ctx->dudt))) {      \
     memcpy(p, ctx->m, (size_t)(nc) * n * sizeof(double));                         \
   } else {                                                                        \
     for (size_t k = 0; k < n; k++)                                                \
       for (int c = 0; c < (nc); c++) {                                            \
-        const double v = disph_array_value(ctx, ctx->m, nc, DISPH_NEED_##need, fill, k, c); \
+        const double v = disph_array_saved(ctx, ctx->m, nc, DISPH_NEED_##need, fill, k, c); \
         memcpy(p + ((size_t)(nc) * k + (size_t)c) * sizeof v, &v, sizeof v);       \
       }                                                                           \
   }                                                                               \

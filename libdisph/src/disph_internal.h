@@ -370,6 +370,16 @@ static inline double disph_array_value(const disph_ctx *ctx, const double *a, in
   return need == DISPH_NEED_EOSP ? disph_P(ctx, k) : fill;
 }
 
+/* What checkpoints and STATE records hold of an array: as disph_array_value,
+ * except that ACC and DUDT hold their fill while no force pass is current
+ * (have_forces 0): the re-sort and the density pass borrow them for scratch
+ * then (cells.c, density.c), and their values are unreadable anyway. */
+static inline double disph_array_saved(const disph_ctx *ctx, const double *a, int nc, int need,
+                                       double fill, size_t k, int c) {
+  if (!ctx->have_forces && a && (a == ctx->acc || a == ctx->dudt)) return fill;
+  return disph_array_value(ctx, a, nc, need, fill, k, c);
+}
+
 /* density.c, forces.c */
 struct disph_scheme_def;
 /* restore_h: a failed pass restores h (0: the caller restores it itself) */

@@ -135,7 +135,7 @@ DISPH_API int disph_ghost_pack(const disph_ctx *ctx_c, int pass, size_t nidx, co
       *o++ = word;
 #define PACK_D(m, nc, id, name, kind, check, need, fill) \
   for (int c = 0; c < (nc); c++)                         \
-    *o++ = disph_array_value(ctx, ctx->m, nc, DISPH_NEED_##need, fill, k, c);
+    *o++ = disph_array_saved(ctx, ctx->m, nc, DISPH_NEED_##need, fill, k, c);
 #define PACK_I(m, id, name, kind) *o++ = (double)ctx->m[k];
       DISPH_DOUBLE_ARRAYS(PACK_D)
       DISPH_INT_ARRAYS(PACK_I)
@@ -237,12 +237,19 @@ static int unpack_state(disph_ctx *ctx, size_t nidx, const size_t *idx, const do
     const double *o = r + 1;
   /* state fields by their rule (Z only when set), results by theirs when
    * the record says they are current, everything else finite */
-#define CHECK_D(m, nc, id, name, kind, check, need, fill)                                           \
+  /* (a value that is only checked finite is named by its own field, or by
+   * its member for an internal array; it was named divv, whose rule it
+   * borrowed) */
+#define CHECK_D(m, nc, id, name, kind, check, need, fill)                                 \
   for (int c = 0; c < (nc) && !rc; c++, o++) {                                         \
-    const int fid = (id) >= 0 ? (id) : DISPH_FIELD_DIVV; /* internal: finite */        \
-    const int cur = KIND_##kind == 1 ? !(fid == DISPH_FIELD_Z && !((unsigned)w & 4))    \
+    const int cur = KIND_##kind == 1 ? !((id) == DISPH_FIELD_Z && !((unsigned)w & 4))   \
                                      : ((unsigned)w & (KIND_##kind == 2 ? 1u : 2u)) != 0; \
-    rc = check_value(ctx, a, cur ? fid : DISPH_FIELD_DIVV, c, *o);                      \
+    if (cur && (id) >= 0)                                                              \
+      rc = check_value(ctx, a, id, c, *o);                                             \
+    else if (!isfinite(*o))                                                            \
+      rc = disph_ctx_seterr(ctx, DISPH_ERR_INVALID_ARG,                                \
+                            "record %zu: %s[%d] = %g is not finite", a,                \
+                            (id) >= 0 ? disph_field_name(id) : #m, c, *o);             \
   }
     enum { KIND_STATE = 1, KIND_DENS = 2, KIND_FORCE = 3 };
     DISPH_DOUBLE_ARRAYS(CHECK_D)

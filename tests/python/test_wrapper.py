@@ -437,3 +437,34 @@ def test_parameter_defaults_match_the_header_comments():
         assert disph.param_default(pid) == pytest.approx(want, rel=1e-12), (m.group(1), tok)
         checked += 1
     assert checked >= 15
+
+
+def test_state_records_without_current_forces(lattice2d):
+    """After a density pass alone the force outputs are not current, and
+    their memory may hold the re-sort's and the density pass's scratch
+    (cells.c, density.c): STATE records and checkpoints hold their fill (0)
+    then, so they unpack and load.  A record with a non-finite value is
+    refused, naming the field it is in (it named divv for every field that is
+    only checked finite)."""
+    def make():
+        c = disph.Context(scheme="disph", dim=2, box=1.0, periodic=True)
+        c.set_particles(**lattice2d)
+        return c
+    ctx = make()
+    ctx.compute_density()
+    ctx.compute_forces()
+    ctx.step(1e-3)  # forces current: their values are in the records
+    n = ctx.n
+    oa = ctx.ghost_record_offset("state", "acc")
+    od = ctx.ghost_record_offset("state", "dudt")
+    st = ctx.ghost_pack("state", np.arange(n))
+    assert np.array_equal(st[:, oa:oa + 2], ctx.get("acc")[:, :2])
+    ctx.compute_density()  # forces no longer current
+    st = ctx.ghost_pack("state", np.arange(n))
+    assert np.all(st[:, oa:oa + 3] == 0) and np.all(st[:, od] == 0)
+    other = make()
+    other.ghost_unpack("state", np.arange(n), st)
+    other.load_checkpoint(ctx.checkpoint())
+    st[5, oa + 1] = np.nan
+    with pytest.raises(disph.DisphValueError, match=r"record 5: acc\[1\] = nan is not finite"):
+        other.ghost_unpack("state", np.arange(n), st)

@@ -146,6 +146,17 @@ static int force_list(const disph_cand *b, double x0, double y0, double z0, doub
   } while (0)
 
 #define SQRT1(x) sqrt(x)
+/* What the pair terms read of the neighbour (or of T's lanes), with GV(f)
+ * gathering array fd->f for it and ZERO of type T: its mass, B and D (with
+ * MU formed from m, u, f and S as the scheme's force_coeffs forms them), c_s,
+ * rho, the Balsara factor and G.  One list for the scalar, two- and
+ * four-wide loops. */
+#define PAIR_FIELDS(T, GV, ZERO)                                                              \
+  const T mj = GV(mass);                                                                      \
+  const T Bj = MU ? mj * GV(u) : GV(B);                                                       \
+  const T Dj = MU ? (GRADH == 1 ? Bj * GV(f) : Bj) / GV(S) : GV(D);                           \
+  const T csj = GV(cs), rhoj = GV(rho), Fj = GV(F);                                           \
+  const T Gj = GRADH == 2 ? GV(G) : ZERO
 /* 1/(2h) and the gradient norm sigma / (2h)^(D+1) of a particle (or of T's
  * lanes) from its h, with sigma and dimc in scope: the operations the pass's
  * setup used when it held them (so the same bits) */
@@ -167,11 +178,7 @@ static int force_list(const disph_cand *b, double x0, double y0, double z0, doub
     const disph_v2d vy = vyi - (disph_v2d){vel[3 * j0 + 1], vel[3 * j1 + 1]};                 \
     const disph_v2d vz = vzi - (disph_v2d){vel[3 * j0 + 2], vel[3 * j1 + 2]};                 \
     PAIR_NORMS(disph_v2d, i2hj, nrmj, G2(h));                                                \
-    const disph_v2d mj = G2(mass);                                                            \
-    const disph_v2d Bj = MU ? mj * G2(u) : G2(B);                                             \
-    const disph_v2d Dj = MU ? (GRADH == 1 ? Bj * G2(f) : Bj) / G2(S) : G2(D);                 \
-    const disph_v2d csj = G2(cs), rhoj = G2(rho), Fj = G2(F);                                 \
-    const disph_v2d Gj = GRADH == 2 ? G2(G) : zero;                                           \
+    PAIR_FIELDS(disph_v2d, G2, zero);                                                         \
     PAIR_TERMS(disph_v2d, DISPH_SEL2, disph_v2_sqrt, disph_kernel_shape2, zero, KT, KD, ax,   \
                ay, az, du, dv, dvz, vsig);
 #define FORCE_LOOP(KT, KD)                                                                     \
@@ -216,11 +223,7 @@ static int force_list(const disph_cand *b, double x0, double y0, double z0, doub
     const disph_v4d vz =                                                                      \
         vzi - (disph_v4d){vel[3 * j0 + 2], vel[3 * j1 + 2], vel[3 * j2 + 2], vel[3 * j3 + 2]}; \
     PAIR_NORMS(disph_v4d, i2hj, nrmj, G4(h));                                                \
-    const disph_v4d mj = G4(mass);                                                            \
-    const disph_v4d Bj = MU ? mj * G4(u) : G4(B);                                             \
-    const disph_v4d Dj = MU ? (GRADH == 1 ? Bj * G4(f) : Bj) / G4(S) : G4(D);                 \
-    const disph_v4d csj = G4(cs), rhoj = G4(rho), Fj = G4(F);                                 \
-    const disph_v4d Gj = GRADH == 2 ? G4(G) : zero4;                                          \
+    PAIR_FIELDS(disph_v4d, G4, zero4);                                                        \
     disph_v4d tax = zero4, tay = zero4, taz = zero4, tdu = zero4, tdv = zero4, tdz = zero4,   \
               tvs = (disph_v4d){-INFINITY, -INFINITY, -INFINITY, -INFINITY};                  \
     PAIR_TERMS(disph_v4d, V4_SEL, V4_SQRT, V4_SHAPE, zero4, KT, KD, tax, tay, taz, tdu, tdv,  \
@@ -239,6 +242,7 @@ static int force_list(const disph_cand *b, double x0, double y0, double z0, doub
   }
 #endif
 #else
+#define G1(f) (fd->f[j])
 #define FORCE_LOOP(KT, KD)                                                                     \
   for (int m = 0; m < nl; m += DISPH_LANES)                                                   \
     for (int q = 0; q < DISPH_LANES; q++) {                                                   \
@@ -248,11 +252,7 @@ static int force_list(const disph_cand *b, double x0, double y0, double z0, doub
       const double dx = xs - bx[bm], dy = ys - by[bm], dz = zs - bz[bm];                      \
       const double vx = vxi - vel[3 * j], vy = vyi - vel[3 * j + 1], vz = vzi - vel[3 * j + 2]; \
       PAIR_NORMS(double, i2hj, nrmj, fd->h[j]);                                               \
-      const double mj = fd->mass[j];                                                          \
-      const double Bj = MU ? mj * fd->u[j] : fd->B[j];                                        \
-      const double Dj = MU ? (GRADH == 1 ? Bj * fd->f[j] : Bj) / fd->S[j] : fd->D[j];         \
-      const double csj = fd->cs[j], rhoj = fd->rho[j], Fj = fd->F[j];                         \
-      const double Gj = GRADH == 2 ? fd->G[j] : 0.0;                                          \
+      PAIR_FIELDS(double, G1, 0.0);                                                           \
       PAIR_TERMS(double, DISPH_SEL1, SQRT1, disph_kernel_shape, 0.0, KT, KD, ax[q], ay[q],    \
                  az[q], du[q], dv[q], dvz[q], vsig[q]);                                        \
     }

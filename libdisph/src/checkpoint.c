@@ -99,7 +99,7 @@ DISPH_API int disph_checkpoint_save(const disph_ctx *ctx_c, void *buf, size_t si
    * and DUDT without a current force pass their fill) */
 #define PUT_D(m, nc, id, name, kind, check, need, fill)                           \
   if (ctx->m && DISPH_NEED_##need != DISPH_NEED_DERIVED &&                        \
-      !(!ctx->have_forces && (ctx->m == ctx->acc || ctx->m == ctx->dudt))) {      \
+      !disph_array_borrowed(ctx, ctx->m)) {                                       \
     memcpy(p, ctx->m, (size_t)(nc) * n * sizeof(double));                         \
   } else {                                                                        \
     for (size_t k = 0; k < n; k++)                                                \

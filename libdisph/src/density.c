@@ -787,10 +787,9 @@ int disph_density_run(disph_ctx *ctx, int restore_h) {
      * backup in it, and a step then reuses it.  (A buffer of its own, or a
      * smaller slot that the step frees again, left its pages in the heap,
      * resident: 8 bytes a particle on top of a step's peak.  The pages
-     * beyond h0 stay untouched until a step.) */
-    size_t bytes = disph_step_ws_bytes(ctx);
-    if (bytes < n * sizeof *h0) bytes = n * sizeof *h0;
-    h0 = disph_ws_take(ctx, DISPH_WS_STEP, bytes);
+     * beyond h0 stay untouched until a step; the step's buffer holds at
+     * least 12 doubles a particle.) */
+    h0 = disph_ws_take(ctx, DISPH_WS_STEP, disph_step_ws_bytes(ctx));
     if (!h0) return disph_ctx_seterr(ctx, DISPH_ERR_NOMEM, "out of memory in the density pass");
     memcpy(h0, ctx->h, n * sizeof *h0);
   }

@@ -374,9 +374,12 @@ static inline double disph_array_value(const disph_ctx *ctx, const double *a, in
  * except that ACC and DUDT hold their fill while no force pass is current
  * (have_forces 0): the re-sort and the density pass borrow them for scratch
  * then (cells.c, density.c), and their values are unreadable anyway. */
+static inline int disph_array_borrowed(const disph_ctx *ctx, const double *a) {
+  return !ctx->have_forces && a && (a == ctx->acc || a == ctx->dudt);
+}
 static inline double disph_array_saved(const disph_ctx *ctx, const double *a, int nc, int need,
                                        double fill, size_t k, int c) {
-  if (!ctx->have_forces && a && (a == ctx->acc || a == ctx->dudt)) return fill;
+  if (disph_array_borrowed(ctx, a)) return fill;
   return disph_array_value(ctx, a, nc, need, fill, k, c);
 }
 

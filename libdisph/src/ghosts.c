@@ -184,11 +184,16 @@ static int value_rule(int field) {
   }
 }
 
-static int check_value(disph_ctx *ctx, size_t a, int field, int c, double x) {
-  const char *name = field == DISPH_FIELD_MATERIAL ? "material" : disph_field_name(field);
+static int check_finite(disph_ctx *ctx, size_t a, const char *name, int c, double x) {
   if (!isfinite(x))
     return disph_ctx_seterr(ctx, DISPH_ERR_INVALID_ARG,
                             "record %zu: %s[%d] = %g is not finite", a, name, c, x);
+  return DISPH_OK;
+}
+
+static int check_value(disph_ctx *ctx, size_t a, int field, int c, double x) {
+  const char *name = field == DISPH_FIELD_MATERIAL ? "material" : disph_field_name(field);
+  if (check_finite(ctx, a, name, c, x)) return DISPH_ERR_INVALID_ARG;
   if (field == DISPH_FIELD_MATERIAL && !(x >= 0 && x < DISPH_MAX_MATERIALS && x == floor(x)))
     return disph_ctx_seterr(ctx, DISPH_ERR_INVALID_ARG,
                             "record %zu: material = %g is not an id in [0, %d)", a, x,
@@ -244,12 +249,9 @@ static int unpack_state(disph_ctx *ctx, size_t nidx, const size_t *idx, const do
   for (int c = 0; c < (nc) && !rc; c++, o++) {                                         \
     const int cur = KIND_##kind == 1 ? !((id) == DISPH_FIELD_Z && !((unsigned)w & 4))   \
                                      : ((unsigned)w & (KIND_##kind == 2 ? 1u : 2u)) != 0; \
-    if (cur && (id) >= 0)                                                              \
-      rc = check_value(ctx, a, id, c, *o);                                             \
-    else if (!isfinite(*o))                                                            \
-      rc = disph_ctx_seterr(ctx, DISPH_ERR_INVALID_ARG,                                \
-                            "record %zu: %s[%d] = %g is not finite", a,                \
-                            (id) >= 0 ? disph_field_name(id) : #m, c, *o);             \
+    rc = cur && (id) >= 0                                                              \
+             ? check_value(ctx, a, id, c, *o)                                          \
+             : check_finite(ctx, a, (id) >= 0 ? disph_field_name(id) : #m, c, *o);     \
   }
     enum { KIND_STATE = 1, KIND_DENS = 2, KIND_FORCE = 3 };
     DISPH_DOUBLE_ARRAYS(CHECK_D)

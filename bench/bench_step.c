@@ -7,8 +7,9 @@
  * dt = 1e-3 (below every particle's own limit), every particle active, 128
  * steps; run 3 times, min and median reported, on 1 and 2 threads.
  * Case scaling_<side>: the same gas on cubic lattices of side^3 particles
- * (sides 32, 64, 128, 160 by default; 8 steps each), so that the growth of the
- * cost with N is visible.  With --memory SIDE the program runs one step at
+ * (sides 32, 64, 128, 160 by default; 8 steps each, each step timed on its
+ * own, min and median over the 8 reported), so that the growth of the cost
+ * with N is visible.  With --memory SIDE the program runs one step at
  * SIDE^3 and prints the peak resident memory per particle (run it in its own
  * process: the peak is the process's).
  *   BENCH name=<case> n=<N> threads=<T> steps=<S> us_per_particle=<min us per
@@ -81,15 +82,18 @@ static disph_ctx *make_ctx(const gas *g, int scheme, int threads) {
   return ctx;
 }
 
-/* seconds per step of `steps` steps at dt = 1e-3 (after a first evaluation) */
-static double time_steps(const gas *g, int scheme, int threads, int steps) {
+/* seconds per step of `steps` steps at dt = 1e-3 (after a first evaluation);
+ * with per, also the time of each step */
+static double time_steps(const gas *g, int scheme, int threads, int steps, double *per) {
   disph_ctx *ctx = make_ctx(g, scheme, threads);
   CHECK(disph_compute_density(ctx));
   CHECK(disph_compute_forces(ctx));
   double dt = 0;
   const double t0 = now();
   for (int s = 0; s < steps; s++) {
+    const double ts = now();
     CHECK(disph_step(ctx, 1e-3, &dt));
+    if (per) per[s] = now() - ts;
     if (dt != 1e-3) {
       fprintf(stderr, "bench_step: dt = %g, not the fixed 1e-3\n", dt);
       exit(1);
@@ -127,7 +131,7 @@ int main(int argc, char **argv) {
   for (int s = 0; s < 2; s++)
     for (int threads = 1; threads <= 2; threads++) {
       double t[3];
-      for (int r = 0; r < reps; r++) t[r] = time_steps(&g, schemes[s], threads, steps);
+      for (int r = 0; r < reps; r++) t[r] = time_steps(&g, schemes[s], threads, steps, NULL);
       qsort(t, (size_t)reps, sizeof t[0], cmp);
       printf("BENCH name=fullstep_sod73728_%s n=%zu threads=%d steps=%d us_per_particle=%.3f "
              "us_per_particle_median=%.3f\n",
@@ -139,10 +143,15 @@ int main(int argc, char **argv) {
   const int sides[4] = {32, 64, 128, 160};
   for (int i = 0; i < (quick ? 1 : 4); i++) {
     gas c = make_gas(sides[i], sides[i], sides[i], 1.0 / sides[i]);
-    const double t = time_steps(&c, DISPH_SCHEME_DISPH, 1, quick ? 2 : 8);
+    const int ns = quick ? 2 : 8;
+    double per[8];
+    time_steps(&c, DISPH_SCHEME_DISPH, 1, ns, per);
+    qsort(per, (size_t)ns, sizeof per[0], cmp);
+    /* the median of an even count: the mean of the middle two */
+    const double med = 0.5 * (per[(ns - 1) / 2] + per[ns / 2]);
     printf("BENCH name=scaling_%d n=%zu threads=1 steps=%d us_per_particle=%.3f "
            "us_per_particle_median=%.3f\n",
-           sides[i], c.n, quick ? 2 : 8, 1e6 * t / c.n, 1e6 * t / c.n);
+           sides[i], c.n, ns, 1e6 * per[0] / c.n, 1e6 * med / c.n);
     fflush(stdout);
     free(c.pos), free(c.m), free(c.u), free(c.h);
   }

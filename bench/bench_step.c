@@ -109,6 +109,12 @@ static int cmp(const void *a, const void *b) {
   return (x > y) - (x < y);
 }
 
+/* sort t[0..n) and return its median (the mean of the middle two for even n) */
+static double sort_median(double *t, int n) {
+  qsort(t, (size_t)n, sizeof t[0], cmp);
+  return 0.5 * (t[(n - 1) / 2] + t[n / 2]);
+}
+
 int main(int argc, char **argv) {
   printf("# %s\n", disph_build_info()); /* which loops ran (the simd field) */
   if (argc > 2 && !strcmp(argv[1], "--memory")) {
@@ -132,11 +138,11 @@ int main(int argc, char **argv) {
     for (int threads = 1; threads <= 2; threads++) {
       double t[3];
       for (int r = 0; r < reps; r++) t[r] = time_steps(&g, schemes[s], threads, steps, NULL);
-      qsort(t, (size_t)reps, sizeof t[0], cmp);
+      const double med = sort_median(t, reps);
       printf("BENCH name=fullstep_sod73728_%s n=%zu threads=%d steps=%d us_per_particle=%.3f "
              "us_per_particle_median=%.3f\n",
              disph_scheme_name(schemes[s]), g.n, threads, steps, 1e6 * t[0] / g.n,
-             1e6 * t[reps / 2] / g.n);
+             1e6 * med / g.n);
       fflush(stdout);
     }
   free(g.pos), free(g.m), free(g.u), free(g.h);
@@ -146,9 +152,7 @@ int main(int argc, char **argv) {
     const int ns = quick ? 2 : 8;
     double per[8];
     time_steps(&c, DISPH_SCHEME_DISPH, 1, ns, per);
-    qsort(per, (size_t)ns, sizeof per[0], cmp);
-    /* the median of an even count: the mean of the middle two */
-    const double med = 0.5 * (per[(ns - 1) / 2] + per[ns / 2]);
+    const double med = sort_median(per, ns);
     printf("BENCH name=scaling_%d n=%zu threads=1 steps=%d us_per_particle=%.3f "
            "us_per_particle_median=%.3f\n",
            sides[i], c.n, ns, 1e6 * per[0] / c.n, 1e6 * med / c.n);

@@ -42,7 +42,7 @@ TEST_HELP := $(filter-out $(TEST_SRC),$(wildcard tests/c/*.c))
 EX_SRC    := $(wildcard examples/c/*.c)
 EX_BIN    := $(patsubst examples/c/%.c,$(BUILD)/examples/%,$(EX_SRC))
 
-.PHONY: FORCE all lib check check-c check-fortran check-exports check-python asan fuzz fuzz-build bench demo examples install uninstall clean report
+.PHONY: FORCE all lib check check-fingerprint fingerprint-baseline check-nosimd check-c check-fortran check-exports check-python asan fuzz fuzz-build bench demo examples install uninstall clean report
 
 all: lib
 lib: $(SOLIB) $(BUILD)/libdisph.so $(STLIB)
@@ -118,6 +118,29 @@ $(VENV)/.stamp: python/pyproject.toml
 	else echo "venv: no mpicc, mpi4py not installed (tests/python/test_mpi.py will skip)"; fi
 	touch $@
 
+# The bitwise fingerprint (tests/fingerprint): every formulation, grad-h, h
+# weight, kernel, switch, time-step mode, active subsets, EOS, restarts, at
+# every SIMD level of this CPU and on 1 and 2 threads, against the committed
+# baseline; then the same in a build without SIMD (-DDISPH_NO_SIMD).  A refactor
+# that keeps results must leave it passing; a change of results on purpose
+# rewrites the baseline (make fingerprint-baseline) and says why in its commit.
+FP_BASELINE := tests/fingerprint/baseline.txt
+$(BUILD)/tests/fingerprint: tests/fingerprint/fingerprint.c $(STLIB) | $(BUILD)/tests
+	$(CC) $(CFLAGS_ALL) -Ilibdisph/src -o $@ $< $(STLIB) $(LDLIBS)
+
+check-fingerprint: $(BUILD)/tests/fingerprint
+	$(BUILD)/tests/fingerprint --check $(FP_BASELINE)
+	$(MAKE) --no-print-directory BUILD=build-nosimd EXTRA_CFLAGS="-DDISPH_NO_SIMD -DDISPH_NO_SIMD_DISPATCH" \
+	  build-nosimd/tests/fingerprint
+	build-nosimd/tests/fingerprint --check $(FP_BASELINE)
+
+fingerprint-baseline: $(BUILD)/tests/fingerprint
+	$(BUILD)/tests/fingerprint --write $(FP_BASELINE)
+
+# The C tests in the build without SIMD (no vector extensions, no dispatch).
+check-nosimd:
+	$(MAKE) --no-print-directory BUILD=build-nosimd EXTRA_CFLAGS="-DDISPH_NO_SIMD -DDISPH_NO_SIMD_DISPATCH" check-c
+
 asan:
 	$(MAKE) BUILD=build-asan OPT=-O1 OPENMP=0 \
 	  EXTRA_CFLAGS="-fsanitize=address,undefined,float-cast-overflow -fno-sanitize-recover=all -fno-omit-frame-pointer" check-c
@@ -189,4 +212,4 @@ uninstall:
 	rm -f $(DESTDIR)$(INCLUDEDIR)/disph.h $(DESTDIR)$(LIBDIR)/libdisph.* $(DESTDIR)$(LIBDIR)/pkgconfig/disph.pc
 
 clean:
-	rm -rf $(BUILD) build-asan python/build python/dist
+	rm -rf $(BUILD) build-asan build-nosimd python/build python/dist

@@ -26,6 +26,25 @@ CSV_COLUMNS = ("step", "time", "dt", "mass", "mom_x", "mom_y", "mom_z", "ekin", 
                "epot_ext", "etot")
 
 
+def advance(ctx, t_target, dt_max=None, on_step=None):
+    """Step ``ctx`` until its clock reaches ``t_target`` (to 1e-12 relative),
+    never past it: each step is capped at ``min(dt_max, t_target - t)``.
+    ``on_step(ctx)`` is called after every step.  This is the one
+    advance-to-t loop of the package (runs, the report, the stability suite
+    and the distributed driver use it); returns the number of steps taken."""
+    t = ctx.stat("time")
+    tol = 1e-12 * max(1.0, abs(t_target))
+    steps = 0
+    while t < t_target - tol:
+        cap = t_target - t if dt_max is None else min(dt_max, t_target - t)
+        ctx.step(cap)
+        steps += 1
+        if on_step is not None:
+            on_step(ctx)
+        t = ctx.stat("time")
+    return steps
+
+
 class Simulation:
     """Run a :class:`~disph.scenes.Scene` (or explicit particles) with libdisph.
 

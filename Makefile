@@ -26,12 +26,16 @@ else
   OMPFLAG := -Wno-unknown-pragmas
 endif
 GITHASH := $(shell git rev-parse --short HEAD 2>/dev/null || echo unknown)
-CFLAGS_ALL = $(CFLAGS_BASE) $(OMPFLAG) $(EXTRA_CFLAGS) -Ilibdisph/include \
+CFLAGS_ALL = $(CFLAGS_BASE) $(OMPFLAG) $(EXTRA_CFLAGS) -Ilibdisph/include -Ilibdisph/src \
              -DDISPH_BUILD_FLAGS='"$(OPT) $(OMPFLAG) $(EXTRA_CFLAGS)"' -DDISPH_GIT_HASH='"$(GITHASH)"'
 LDLIBS  := -lm
 
-SRC     := $(wildcard libdisph/src/*.c)
-OBJ     := $(patsubst libdisph/src/%.c,$(BUILD)/obj/%.o,$(SRC))
+# The sources sit in one folder per layer (docs/architecture.md); headers are
+# included by their path under libdisph/src ("core/disph_internal.h").
+SRC     := $(wildcard libdisph/src/*/*.c)
+HDR     := $(wildcard libdisph/src/*/*.h)
+OBJ     := $(patsubst %.c,$(BUILD)/obj/%.o,$(notdir $(SRC)))
+vpath %.c $(sort $(dir $(SRC)))
 SOLIB   := $(BUILD)/libdisph.so.$(VERSION)
 SONAME  := libdisph.so.$(ABI)
 STLIB   := $(BUILD)/libdisph.a
@@ -47,7 +51,7 @@ EX_BIN    := $(patsubst examples/c/%.c,$(BUILD)/examples/%,$(EX_SRC))
 all: lib
 lib: $(SOLIB) $(BUILD)/libdisph.so $(STLIB)
 
-$(BUILD)/obj/%.o: libdisph/src/%.c libdisph/include/disph.h $(wildcard libdisph/src/*.h) | $(BUILD)/obj
+$(BUILD)/obj/%.o: %.c libdisph/include/disph.h $(HDR) | $(BUILD)/obj
 	$(CC) $(CFLAGS_ALL) -c $< -o $@
 
 # disph_build_info() carries the git hash: rebuild context.o when HEAD moves.
@@ -71,7 +75,7 @@ $(BUILD)/obj $(BUILD)/tests $(BUILD)/examples:
 
 # C unit tests link the static library (internal headers visible to them).
 $(BUILD)/tests/%: tests/c/%.c $(TEST_HELP) $(wildcard tests/c/*.h) $(STLIB) | $(BUILD)/tests
-	$(CC) $(CFLAGS_ALL) -Ilibdisph/src -Itests/c -o $@ $< $(TEST_HELP) $(STLIB) $(LDLIBS)
+	$(CC) $(CFLAGS_ALL) -Itests/c -o $@ $< $(TEST_HELP) $(STLIB) $(LDLIBS)
 
 $(BUILD)/examples/%: examples/c/%.c $(BUILD)/libdisph.so | $(BUILD)/examples
 	$(CC) $(CFLAGS_ALL) -o $@ $< -L$(BUILD) -ldisph -Wl,-rpath,'$$ORIGIN/..' $(LDLIBS)
@@ -126,7 +130,7 @@ $(VENV)/.stamp: python/pyproject.toml
 # rewrites the baseline (make fingerprint-baseline) and says why in its commit.
 FP_BASELINE := tests/fingerprint/baseline.txt
 $(BUILD)/tests/fingerprint: tests/fingerprint/fingerprint.c $(STLIB) | $(BUILD)/tests
-	$(CC) $(CFLAGS_ALL) -Ilibdisph/src -o $@ $< $(STLIB) $(LDLIBS)
+	$(CC) $(CFLAGS_ALL) -o $@ $< $(STLIB) $(LDLIBS)
 
 check-fingerprint: $(BUILD)/tests/fingerprint
 	$(BUILD)/tests/fingerprint --check $(FP_BASELINE)
@@ -158,11 +162,11 @@ FUZZ_CFLAGS  := -std=c99 -g -O1 -Wall -Wextra -Wno-unknown-pragmas -ffp-contract
                 -fsanitize=fuzzer,address,undefined,float-cast-overflow -fno-sanitize-recover=all \
                 -fno-sanitize-coverage=trace-cmp
 FUZZ_BIN     := $(BUILD)/fuzz/fuzz_abi
-FUZZ_OBJ     := $(patsubst libdisph/src/%.c,$(BUILD)/fuzz/obj/%.o,$(SRC)) $(BUILD)/fuzz/obj/fuzz_abi.o
+FUZZ_OBJ     := $(patsubst %.c,$(BUILD)/fuzz/obj/%.o,$(notdir $(SRC))) $(BUILD)/fuzz/obj/fuzz_abi.o
 
-$(BUILD)/fuzz/obj/%.o: libdisph/src/%.c libdisph/include/disph.h $(wildcard libdisph/src/*.h) Makefile
+$(BUILD)/fuzz/obj/%.o: %.c libdisph/include/disph.h $(HDR) Makefile
 	@mkdir -p $(BUILD)/fuzz/obj
-	$(FUZZ_CC) $(FUZZ_CFLAGS) -Ilibdisph/include -DDISPH_BUILD_FLAGS='"fuzz"' -c $< -o $@
+	$(FUZZ_CC) $(FUZZ_CFLAGS) -Ilibdisph/include -Ilibdisph/src -DDISPH_BUILD_FLAGS='"fuzz"' -c $< -o $@
 $(BUILD)/fuzz/obj/fuzz_abi.o: tests/fuzz/fuzz_abi.c libdisph/include/disph.h Makefile
 	@mkdir -p $(BUILD)/fuzz/obj
 	$(FUZZ_CC) $(FUZZ_CFLAGS) -Ilibdisph/include -c $< -o $@

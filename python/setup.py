@@ -1,7 +1,7 @@
 """Build hooks: compile libdisph into the package and copy its header.
 
 ``pip install ./python`` (and ``pip wheel``, ``python -m build``) compiles every
-``libdisph/src/*.c`` with the C compiler into ``disph/libdisph.so`` inside the
+``libdisph/src/*/*.c`` with the C compiler into ``disph/libdisph.so`` inside the
 built package, next to a copy of ``disph.h`` (the cffi cdef is extracted from
 that header at import time).  ``pip install -e python`` compiles the same
 library into the source tree, ``python/disph/libdisph.so``, and reads the
@@ -9,7 +9,7 @@ header in-tree.  No make, no cmake: only a C99 compiler.
 
 The C sources are looked up, first match wins, in
 
-1. ``$DISPH_SOURCE_DIR`` (a directory holding ``include/disph.h`` and ``src/*.c``),
+1. ``$DISPH_SOURCE_DIR`` (a directory holding ``include/disph.h`` and ``src/<layer>/*.c``),
 2. ``./libdisph`` next to this file (an sdist: ``sdist`` copies the sources there),
 3. ``../libdisph`` (this file's place in the git checkout).
 
@@ -60,12 +60,12 @@ int main(void) {
 
 
 def libdisph_root():
-    """The directory holding include/disph.h and src/*.c, or None."""
+    """The directory holding include/disph.h and src/*/*.c, or None."""
     cands = [os.environ.get("DISPH_SOURCE_DIR"), os.path.join(HERE, "libdisph"),
              os.path.join(HERE, os.pardir, "libdisph")]
     for cand in cands:
         if cand and os.path.isfile(os.path.join(cand, "include", "disph.h")) \
-                and glob.glob(os.path.join(cand, "src", "*.c")):
+                and glob.glob(os.path.join(cand, "src", "*", "*.c")):
             return os.path.normpath(os.path.abspath(cand))
     return None
 
@@ -74,7 +74,7 @@ def _require_root():
     root = libdisph_root()
     if root is None:
         raise SystemExit(
-            "disph: cannot find the libdisph C sources (include/disph.h, src/*.c). "
+            "disph: cannot find the libdisph C sources (include/disph.h, src/*/*.c). "
             "Install from the git checkout (`pip install ./python` from the repository root, "
             "pip >= 21.3: older pip copies python/ alone to a temporary directory) or from an "
             "sdist made by `python -m build --sdist python`, or set DISPH_SOURCE_DIR.")
@@ -135,11 +135,11 @@ def _git_hash(root):
 
 
 def compile_libdisph(root, out_path, build_temp):
-    """Compile root/src/*.c into the shared library out_path."""
+    """Compile root/src/*/*.c (one folder per layer) into the shared library out_path."""
     cc = _compiler()
     omp = openmp_flags(cc)
     extra = shlex.split(os.environ.get("DISPH_CFLAGS", ""))
-    sources = sorted(glob.glob(os.path.join(root, "src", "*.c")))
+    sources = sorted(glob.glob(os.path.join(root, "src", "*", "*.c")))
     flags = CFLAGS + omp + extra
     defs = ['-DDISPH_BUILD_FLAGS="%s (pip)"' % " ".join(["-O3"] + omp + extra),
             '-DDISPH_GIT_HASH="%s"' % _git_hash(root)]
@@ -184,7 +184,7 @@ def _abi_version(root):
 
 
 class build_libdisph(Command):
-    """Compile libdisph/src/*.c into disph/libdisph.so."""
+    """Compile libdisph/src/*/*.c into disph/libdisph.so."""
 
     description = "compile the libdisph C sources into the disph package"
     user_options = []
@@ -236,10 +236,10 @@ class sdist(_sdist):
     def make_release_tree(self, base_dir, files):
         super().make_release_tree(base_dir, files)
         root = _require_root()
-        for sub, pattern in (("include", "*.h"), ("src", "*.[ch]")):
-            dest = os.path.join(base_dir, "libdisph", sub)
-            os.makedirs(dest, exist_ok=True)
+        for sub, pattern in (("include", "*.h"), ("src", os.path.join("*", "*.[ch]"))):
             for path in sorted(glob.glob(os.path.join(root, sub, pattern))):
+                dest = os.path.join(base_dir, "libdisph", os.path.relpath(os.path.dirname(path), root))
+                os.makedirs(dest, exist_ok=True)
                 shutil.copy2(path, dest)
         with open(os.path.join(base_dir, "libdisph", "GIT_HASH"), "w") as f:
             f.write(_git_hash(root) + "\n")

@@ -126,7 +126,7 @@ def _stale_bundled_library(lib_path):
     if not os.path.isdir(os.path.join(src, "src")):
         return []
     t = os.path.getmtime(lib_path)
-    paths = glob.glob(os.path.join(src, "src", "*.[ch]")) + glob.glob(
+    paths = glob.glob(os.path.join(src, "src", "*", "*.[ch]")) + glob.glob(
         os.path.join(src, "include", "*.h"))
     return sorted(p for p in paths if os.path.getmtime(p) > t)
 

@@ -7,7 +7,7 @@
 #include <string.h>
 
 #include "disph.h"
-#include "kernel.h"
+#include "core/kernel.h"
 
 /* M_PI is not in C99 / POSIX without XSI */
 static const double PI_ = 3.14159265358979323846;

@@ -65,7 +65,7 @@
 #include <string.h>
 
 #include "disph.h"
-#include "disph_internal.h"
+#include "core/disph_internal.h"
 #include "testlib.h"
 
 enum { SIDE = 12, N = SIDE * SIDE };

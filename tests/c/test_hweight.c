@@ -12,7 +12,7 @@
 #include <stdlib.h>
 
 #include "disph.h"
-#include "kernel.h"
+#include "core/kernel.h"
 #include "testlib.h"
 
 #define NP 600

@@ -17,7 +17,7 @@
 #include <stdio.h>
 
 #include "disph.h"
-#include "kernel.h"
+#include "core/kernel.h"
 #include "testlib.h"
 
 #define GL_N 12

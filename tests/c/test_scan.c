@@ -15,7 +15,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "disph_internal.h"
+#include "core/disph_internal.h"
 #include "testlib.h"
 
 static double urand(unsigned long long *s) {

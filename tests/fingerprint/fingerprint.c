@@ -26,7 +26,7 @@
 #include <string.h>
 
 #include "disph.h"
-#include "disph_internal.h"
+#include "core/disph_internal.h"
 
 typedef struct hasher {
   uint64_t h;

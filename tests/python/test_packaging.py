@@ -105,7 +105,7 @@ def test_load_failure_explains_every_install_route(tmp_path):
 
 def test_an_editable_library_older_than_the_c_sources_is_named(tmp_path, monkeypatch):
     pkg = tmp_path / "python" / "disph"
-    src = tmp_path / "libdisph" / "src"
+    src = tmp_path / "libdisph" / "src" / "passes"
     pkg.mkdir(parents=True)
     src.mkdir(parents=True)
     (tmp_path / "libdisph" / "include").mkdir()

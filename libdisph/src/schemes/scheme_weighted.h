@@ -21,7 +21,7 @@
 
 #include <math.h>
 
-#include "disph_internal.h"
+#include "core/disph_internal.h"
 
 static inline void weighted_weights(const disph_ctx *ctx, double *w) {
   for (size_t k = 0; k < ctx->n; k++) w[k] = ctx->Z[k];

@@ -5,7 +5,7 @@
 
 #include <math.h>
 
-#include "disph_internal.h"
+#include "core/disph_internal.h"
 
 /* u + dudt dt, never below max(u_floor, u / 2); *added collects m (kept - kicked). */
 static inline double disph_kick_u(double u, double dudt, double dt, double floor_, long *clips,

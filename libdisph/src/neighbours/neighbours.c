@@ -10,7 +10,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "disph_internal.h"
+#include "core/disph_internal.h"
 
 int disph_ngb_run(const disph_ctx *ctx, const disph_ngb_loop *lp) {
   int nomem = 0;

@@ -15,7 +15,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "disph_internal.h"
+#include "core/disph_internal.h"
 #include "eos_def.h"
 
 /* The built-in EOS by DISPH_EOS_* id (DISPH_EOS_CALLBACK is the last id). */

@@ -25,7 +25,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "disph_internal.h"
+#include "core/disph_internal.h"
 
 #if defined(DISPH_SIMD) && defined(__x86_64__) && defined(__GNUC__) && \
     !defined(DISPH_NO_SIMD_DISPATCH)

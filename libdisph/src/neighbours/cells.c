@@ -15,7 +15,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "disph_internal.h"
+#include "core/disph_internal.h"
 
 /* Leaves of at most 16 and groups of at most 256 particles.  With leaves of
  * 8 and groups of 64, a perturbed lattice whose spacing does not divide the

@@ -7,7 +7,7 @@
  * each particle's EOS (eos.c); no artificial conduction. */
 #include <math.h>
 
-#include "disph_internal.h"
+#include "core/disph_internal.h"
 
 static void ssph_weights(const disph_ctx *ctx, double *w) {
   for (size_t k = 0; k < ctx->n; k++) w[k] = ctx->mass[k];

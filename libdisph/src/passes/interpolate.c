@@ -7,7 +7,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "disph_internal.h"
+#include "core/disph_internal.h"
 
 DISPH_API int disph_interpolate(disph_ctx *ctx, size_t npts, const double *x, const double *vol,
                                 int nf, const double *values, double *out, double *den) {

@@ -14,7 +14,7 @@
  * AVX-512F by vcompress, with AVX2 by a permute from a table (PACK4). */
 #include <string.h>
 
-#include "disph_internal.h"
+#include "core/disph_internal.h"
 
 /* bit m of the result: d2[m] < R2 (density lists) */
 static uint64_t scan_r_c(const double *restrict bx, const double *restrict by,

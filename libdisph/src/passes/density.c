@@ -27,7 +27,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "disph_internal.h"
+#include "core/disph_internal.h"
 
 /* A leaf's candidates are the particles within H_MARGIN 2 hmax of its box; a
  * particle's list holds those within L_MARGIN 2 h.  The list is rebuilt from

@@ -14,7 +14,7 @@
 #include <stdint.h>
 #include <string.h>
 
-#include "disph_internal.h"
+#include "core/disph_internal.h"
 
 #define CK_MAGIC "DISPHCK1"
 

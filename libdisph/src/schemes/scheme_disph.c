@@ -11,7 +11,7 @@
  * DISPH_EOS is the formulation for any EOS); no artificial conduction. */
 #include <math.h>
 
-#include "disph_internal.h"
+#include "core/disph_internal.h"
 
 static void disph_weights(const disph_ctx *ctx, double *w) {
   for (size_t k = 0; k < ctx->n; k++) w[k] = ctx->mass[k] * ctx->u[k];

@@ -19,7 +19,7 @@
  * before its forces, so that a particle entering a shock is viscous at once. */
 #include <math.h>
 
-#include "disph_internal.h"
+#include "core/disph_internal.h"
 
 /* alpha starts at AV_ALPHA (MORRIS, which raises alpha only on the
  * compression time scale) or AV_ALPHA_MIN (CULLEN, which raises it within one

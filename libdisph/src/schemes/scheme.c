@@ -2,7 +2,7 @@
  * Looked up once per pass; the pair loops in density.c and forces.c are the
  * same for every formulation, which enters only through per-particle weights
  * and force coefficients (see disph_coeffs in disph_internal.h). */
-#include "disph_internal.h"
+#include "core/disph_internal.h"
 
 const disph_scheme_def *disph_scheme_get(int scheme) {
   switch (scheme) {

@@ -4,8 +4,8 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "disph_internal.h"
-#include "integrate.h"
+#include "core/disph_internal.h"
+#include "integrators/integrate.h"
 
 static int check_ready(disph_ctx *ctx) {
   if (!ctx) return DISPH_ERR_INVALID_ARG;

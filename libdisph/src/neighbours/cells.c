@@ -276,13 +276,12 @@ int disph_cells_build(disph_ctx *ctx) {
   return rc;
 }
 
-static int cells_build(disph_ctx *ctx) {
+/* The key space: on each axis the periodic box or the particles' extent. */
+static void key_space(const disph_ctx *ctx, keyspec *ks, int nt) {
   const size_t n = ctx->n;
   const int dim = ctx->dim;
-  const int nt = DISPH_PAR_THREADS(ctx, n);
-  keyspec ks;
-  ks.dim = dim;
-  for (int d = 0; d < 3; d++) ks.lo[d] = ks.scale[d] = 0, ks.half[d] = 1.0;
+  ks->dim = dim;
+  for (int d = 0; d < 3; d++) ks->lo[d] = ks->scale[d] = 0, ks->half[d] = 1.0;
   for (int d = 0; d < dim; d++) {
     double a, b;
     if (ctx->periodic[d]) {
@@ -300,48 +299,25 @@ static int cells_build(disph_ctx *ctx) {
       a = mn;
       b = mx;
     }
-    ks.lo[d] = a;
-    ks.scale[d] = b > a ? (double)(1u << KEY_BITS) / (b - a) : 0.0;
+    ks->lo[d] = a;
+    ks->scale[d] = b > a ? (double)(1u << KEY_BITS) / (b - a) : 0.0;
     if (b > a && !isfinite(b - a)) { /* the extent overflows: key the halves */
-      ks.half[d] = 0.5;
-      ks.scale[d] = (double)(1u << KEY_BITS) / (0.5 * b - 0.5 * a);
+      ks->half[d] = 0.5;
+      ks->scale[d] = (double)(1u << KEY_BITS) / (0.5 * b - 0.5 * a);
     }
   }
-  /* Results follow the particles through the re-sort only if some of them
-   * will survive the next pass (an active subset or caller-set ghost
-   * values); otherwise every result is recomputed (below). */
-  const int keep = ctx->nactive > 0;
-  /* 28 bytes a particle of scratch: the keys, 2 doubles a particle that
-   * first hold the sort's second key and index arrays, then the re-sort's
-   * scratch (below), and the permutation.  When no result is kept, ACC (3
-   * doubles a particle: the keys and the 2 doubles) and DUDT (the
-   * permutation) hold it: they do not move, the next force pass overwrites
-   * them, and nothing reads them before (so the sort adds nothing to the
-   * step's peak memory).  Otherwise the context's pass buffer (kept between
-   * calls) holds it. */
-  uint64_t *key;
-  double *scr;
-  int *perm;
-  if (!keep && ctx->acc && ctx->dudt) {
-    ctx->have_forces = 0; /* from here, whatever happens */
-    key = (uint64_t *)ctx->acc, scr = ctx->acc + n, perm = (int *)ctx->dudt;
-  } else {
-    key = disph_ws_take(ctx, DISPH_WS_PASS, n * (3 * sizeof(double) + sizeof(int)));
-    if (!key) return disph_ctx_seterr(ctx, DISPH_ERR_NOMEM, "out of memory sorting particles (n = %zu)", n);
-    scr = (double *)(key + n);
-    perm = (int *)(scr + 2 * n);
-  }
-  const int bits = KEY_BITS * dim;
-  if (sorted_keys(ctx, &ks, key, perm, (uint64_t *)scr, (int *)(scr + n), n, bits, nt))
-    return disph_ctx_seterr(ctx, DISPH_ERR_NOMEM, "out of memory sorting particles (n = %zu)", n);
-  /* Apply the permutation (perm maps new -> old internal index) to the
-   * particle state, and to the results if kept (they are not worth moving
-   * otherwise).  The
-   * arrays are gathered into one scratch buffer (2 doubles a particle) and
-   * copied back, two components at a time: the re-sort holds that much
-   * extra memory, not a second copy of the state.  The
-   * scratch is allocated before anything moves, so that running out of
-   * memory leaves the state as it was. */
+}
+
+/* Apply the permutation (perm maps new -> old internal index) to the
+ * particle state, and to the results if kept (they are not worth moving
+ * otherwise).  The arrays are gathered into one scratch buffer (2 doubles a
+ * particle) and copied back, two components at a time: the re-sort holds
+ * that much extra memory, not a second copy of the state.  The scratch is
+ * allocated before anything moves, so that running out of memory leaves the
+ * state as it was. */
+static void permute_particles(disph_ctx *ctx, const int *restrict pm, double *restrict scr,
+                              int keep, int nt) {
+  const size_t n = ctx->n;
   /* every double array of the field table (fields.h): state always,
    * results only when kept */
 #define LIST_D(m, nc, id, name, kind, check, need, fill) {&ctx->m, nc, KIND_##kind == KIND_STATE},
@@ -369,93 +345,124 @@ static int cells_build(disph_ctx *ctx) {
   /* the scratch (2 doubles a particle) holds order, the int arrays and the
    * active marks (a division by zero here fails the build) */
   enum { SCRATCH_FITS = 1 / ((NI + 1) * 4 + 1 <= 2 * 8) };
+  /* the int arrays (order, and rank from it; flags, material) and the
+   * active marks: gathered into the scratch, then copied back */
   {
-    const int *restrict pm = perm;
-    /* the int arrays (order, and rank from it; flags, material) and the
-     * active marks: gathered into the scratch, then copied back */
-    {
-      int32_t *restrict io = (int32_t *)scr; /* order, then the int arrays: n each */
-      unsigned char *restrict ac = (unsigned char *)(io + (size_t)(NI + 1) * n);
-      const int *restrict o0 = ctx->order;
-      int *restrict rank = ctx->rank;
-      const unsigned char *restrict a0 = ctx->active;
-      int32_t *isrc[NI];
-      for (int i = 0; i < NI; i++) isrc[i] = *iarr[i];
+    int32_t *restrict io = (int32_t *)scr; /* order, then the int arrays: n each */
+    unsigned char *restrict ac = (unsigned char *)(io + (size_t)(NI + 1) * n);
+    const int *restrict o0 = ctx->order;
+    int *restrict rank = ctx->rank;
+    const unsigned char *restrict a0 = ctx->active;
+    int32_t *isrc[NI];
+    for (int i = 0; i < NI; i++) isrc[i] = *iarr[i];
 #pragma omp parallel num_threads(nt)
-      {
+    {
 #pragma omp for schedule(static)
-        for (size_t k = 0; k < n; k++) {
-          const size_t q = (size_t)pm[k];
-          const int ci = o0[q];
-          io[k] = ci;
-          rank[ci] = (int)k;
-          for (int i = 0; i < NI; i++) io[(size_t)(i + 1) * n + k] = isrc[i][q];
-          ac[k] = a0[q];
-        }
+      for (size_t k = 0; k < n; k++) {
+        const size_t q = (size_t)pm[k];
+        const int ci = o0[q];
+        io[k] = ci;
+        rank[ci] = (int)k;
+        for (int i = 0; i < NI; i++) io[(size_t)(i + 1) * n + k] = isrc[i][q];
+        ac[k] = a0[q];
+      }
 #pragma omp for schedule(static)
-        for (size_t k = 0; k < n; k++) {
-          ctx->order[k] = io[k];
-          for (int i = 0; i < NI; i++) isrc[i][k] = io[(size_t)(i + 1) * n + k];
-          ctx->active[k] = ac[k];
-        }
+      for (size_t k = 0; k < n; k++) {
+        ctx->order[k] = io[k];
+        for (int i = 0; i < NI; i++) isrc[i][k] = io[(size_t)(i + 1) * n + k];
+        ctx->active[k] = ac[k];
       }
     }
-    /* the double arrays that move, two components (columns) at a time,
-     * each column gathered into its half of the scratch and then copied back
-     * (a column of a 3-vector alone changes, so the copy back in place is
-     * safe) */
-    int i = 0, c0 = 0; /* the next column: component c0 of arr[i] */
-    while (i < NA) {
-      double *ga[2];
-      int gc[2], go[2], ng = 0;
-      for (; i < NA && ng < 2; i++, c0 = 0) {
-        double *a = *arr[i].a;
-        if (!a || !MOVES(i)) continue;
-        for (; c0 < arr[i].nc && ng < 2; c0++) ga[ng] = a, gc[ng] = arr[i].nc, go[ng] = c0, ng++;
-        if (c0 < arr[i].nc) break; /* the rest of arr[i] in the next group */
-      }
-      if (ng == 0) continue;
+  }
+  /* the double arrays that move, two components (columns) at a time,
+   * each column gathered into its half of the scratch and then copied back
+   * (a column of a 3-vector alone changes, so the copy back in place is
+   * safe) */
+  int i = 0, c0 = 0; /* the next column: component c0 of arr[i] */
+  while (i < NA) {
+    double *ga[2];
+    int gc[2], go[2], ng = 0;
+    for (; i < NA && ng < 2; i++, c0 = 0) {
+      double *a = *arr[i].a;
+      if (!a || !MOVES(i)) continue;
+      for (; c0 < arr[i].nc && ng < 2; c0++) ga[ng] = a, gc[ng] = arr[i].nc, go[ng] = c0, ng++;
+      if (c0 < arr[i].nc) break; /* the rest of arr[i] in the next group */
+    }
+    if (ng == 0) continue;
 #pragma omp parallel num_threads(nt)
-      {
+    {
 #pragma omp for schedule(static)
-        for (size_t k = 0; k < n; k++) {
-          const size_t q = (size_t)pm[k];
-          for (int g = 0; g < ng; g++) scr[(size_t)g * n + k] = ga[g][(size_t)gc[g] * q + go[g]];
-        }
-#pragma omp for schedule(static)
-        for (size_t k = 0; k < n; k++)
-          for (int g = 0; g < ng; g++) ga[g][(size_t)gc[g] * k + go[g]] = scr[(size_t)g * n + k];
+      for (size_t k = 0; k < n; k++) {
+        const size_t q = (size_t)pm[k];
+        for (int g = 0; g < ng; g++) scr[(size_t)g * n + k] = ga[g][(size_t)gc[g] * q + go[g]];
       }
+#pragma omp for schedule(static)
+      for (size_t k = 0; k < n; k++)
+        for (int g = 0; g < ng; g++) ga[g][(size_t)gc[g] * k + go[g]] = scr[(size_t)g * n + k];
     }
   }
 #undef MOVES
-  if (!keep) ctx->have_density = ctx->have_forces = 0;
-  int rc;
+}
 
-  disph_tree *t = &ctx->tree;
+/* The tree over the sorted keys, and its groups: the largest cells with at
+ * most DISPH_GROUP_SIZE particles.  -1 when out of memory. */
+static int build_tree(disph_tree *t, const uint64_t *key, size_t n, int bits) {
   t->ncells = 0;
-  rc = build(t, key, 0, (int)n, bits - 1) < 0 ? -1 : 0;
-  if (rc == 0) {
-    free(t->groups);
-    t->groups = disph_malloc((size_t)t->ncells * sizeof *t->groups);
-    if (!t->groups) rc = -1;
-    else {
-      /* Groups: the largest cells with at most DISPH_GROUP_SIZE particles. */
-      int stack[128], sp = 0;
-      t->ngroups = 0;
-      stack[sp++] = 0;
-      while (sp) {
-        const disph_cell *c = &t->cells[stack[--sp]];
-        if (c->count <= DISPH_GROUP_SIZE || c->left < 0) {
-          t->groups[t->ngroups++] = (int)(c - t->cells);
-        } else {
-          stack[sp++] = c->right;
-          stack[sp++] = c->left;
-        }
-      }
+  if (build(t, key, 0, (int)n, bits - 1) < 0) return -1;
+  free(t->groups);
+  t->groups = disph_malloc((size_t)t->ncells * sizeof *t->groups);
+  if (!t->groups) return -1;
+  int stack[128], sp = 0;
+  t->ngroups = 0;
+  stack[sp++] = 0;
+  while (sp) {
+    const disph_cell *c = &t->cells[stack[--sp]];
+    if (c->count <= DISPH_GROUP_SIZE || c->left < 0) {
+      t->groups[t->ngroups++] = (int)(c - t->cells);
+    } else {
+      stack[sp++] = c->right;
+      stack[sp++] = c->left;
     }
   }
-  if (rc != 0) return disph_ctx_seterr(ctx, DISPH_ERR_NOMEM, "out of memory building cells");
+  return 0;
+}
+
+static int cells_build(disph_ctx *ctx) {
+  const size_t n = ctx->n;
+  const int nt = DISPH_PAR_THREADS(ctx, n);
+  keyspec ks;
+  key_space(ctx, &ks, nt);
+  /* Results follow the particles through the re-sort only if some of them
+   * will survive the next pass (an active subset or caller-set ghost
+   * values); otherwise every result is recomputed (below). */
+  const int keep = ctx->nactive > 0;
+  /* 28 bytes a particle of scratch: the keys, 2 doubles a particle that
+   * first hold the sort's second key and index arrays, then the re-sort's
+   * scratch (below), and the permutation.  When no result is kept, ACC (3
+   * doubles a particle: the keys and the 2 doubles) and DUDT (the
+   * permutation) hold it: they do not move, the next force pass overwrites
+   * them, and nothing reads them before (so the sort adds nothing to the
+   * step's peak memory).  Otherwise the context's pass buffer (kept between
+   * calls) holds it. */
+  uint64_t *key;
+  double *scr;
+  int *perm;
+  if (!keep && ctx->acc && ctx->dudt) {
+    ctx->have_forces = 0; /* from here, whatever happens */
+    key = (uint64_t *)ctx->acc, scr = ctx->acc + n, perm = (int *)ctx->dudt;
+  } else {
+    key = disph_ws_take(ctx, DISPH_WS_PASS, n * (3 * sizeof(double) + sizeof(int)));
+    if (!key) return disph_ctx_seterr(ctx, DISPH_ERR_NOMEM, "out of memory sorting particles (n = %zu)", n);
+    scr = (double *)(key + n);
+    perm = (int *)(scr + 2 * n);
+  }
+  const int bits = KEY_BITS * ctx->dim;
+  if (sorted_keys(ctx, &ks, key, perm, (uint64_t *)scr, (int *)(scr + n), n, bits, nt))
+    return disph_ctx_seterr(ctx, DISPH_ERR_NOMEM, "out of memory sorting particles (n = %zu)", n);
+  permute_particles(ctx, perm, scr, keep, nt);
+  if (!keep) ctx->have_density = ctx->have_forces = 0;
+  if (build_tree(&ctx->tree, key, n, bits) != 0)
+    return disph_ctx_seterr(ctx, DISPH_ERR_NOMEM, "out of memory building cells");
   update_boxes(ctx, 1);
   return DISPH_OK;
 }

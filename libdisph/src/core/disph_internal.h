@@ -155,8 +155,8 @@ void disph_av_switch_update(disph_ctx *ctx, double dt, const double *divv_old);
 /* the same with a step per particle (individual time steps; dt[k] > 0) */
 void disph_av_switch_update_each(disph_ctx *ctx, const double *dt, const double *divv_old);
 
-/* timebins.c: disph_step with individual (power-of-two) time steps */
-int disph_step_individual(disph_ctx *ctx, double dt_max, double *dt_taken);
+/* integrators/: the integrators and their KDK core are declared in
+ * integrators/kdk.h (disph_step_global, disph_step_individual) */
 
 /* eos.c */
 void disph_eos_init(disph_ctx *ctx); /* material 0 = live ideal gas */
@@ -187,7 +187,7 @@ void *disph_malloc(size_t size);
  * caller never holds a slot across a call that takes the same slot. */
 enum { DISPH_WS_STEP = 0, DISPH_WS_PASS = 1 };
 void *disph_ws_take(disph_ctx *ctx, int slot, size_t bytes);
-/* api.c: the bytes disph_step takes of DISPH_WS_STEP in the current
+/* integrators/global.c: the bytes disph_step takes of DISPH_WS_STEP in the current
  * configuration (a pass that borrows the slot before a step takes as much,
  * so that the step reuses it instead of freeing it to the heap) */
 size_t disph_step_ws_bytes(const disph_ctx *ctx);

@@ -1,5 +1,7 @@
-/* integrate.h -- pieces of the integrator shared by the global step (api.c)
- * and the individual time steps (timebins.c); internal. */
+/* integrate.h -- the per-particle arithmetic of the integrators (the u kick,
+ * the periodic wrap, the step a particle asks for) and their fixed chunks;
+ * internal, included through kdk.h by the global step (global.c) and the
+ * individual time steps (timebins.c). */
 #ifndef DISPH_INTEGRATE_H
 #define DISPH_INTEGRATE_H
 
@@ -27,14 +29,17 @@ static inline size_t disph_nchunks(size_t n) { return (n + DISPH_CHUNK - 1) / DI
 static inline size_t disph_chunk_end(size_t c, size_t n) {
   return (c + 1) * DISPH_CHUNK < n ? (c + 1) * DISPH_CHUNK : n;
 }
-/* one chunk's result: a value, a particle (n: none), a reason, and the
- * clipped-kick count and energy (disph_kick_u) */
+/* one chunk's result: a value, a particle (n: none), a reason, the
+ * clipped-kick count and energy (disph_kick_u), and a second value and
+ * particle (the time-step scan: the largest step, the first bad one) */
 typedef struct disph_chunk_res {
   double x;
   size_t k;
   int why;
   long clips;
   double added;
+  double x2;
+  size_t k2;
 } disph_chunk_res;
 
 static inline double disph_wrap(double x, double lo, double len) {

@@ -37,7 +37,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "integrate.h"
+#include "integrators/kdk.h"
 
 typedef struct tstate {
   int64_t *S, *L;   /* step start and length in ticks */
@@ -106,7 +106,8 @@ static int bin_of(double dt_sys, double dt, int B) {
   return b < 0 ? 0 : b > B ? B : b;
 }
 
-int disph_step_individual(disph_ctx *ctx, double dt_max, double *dt_taken) {
+int disph_step_individual(disph_ctx *ctx, int status, double dt_max, double *dt_taken) {
+  if (status) return status; /* the opening passes failed (no exchange here) */
   const size_t n = ctx->n;
   const int dim = ctx->dim;
   const disph_scheme_def *sch = disph_scheme_get(disph_ctx_ipar(ctx, DISPH_PARAM_SCHEME));

@@ -26,7 +26,8 @@
  * 7. A drift beyond the double range (v = 1e300 over dt = 1e9) is
  *    DISPH_ERR_NONPHYSICAL naming the particle, with the state restored
  *    (before: inf positions went into the cells and the density pass, and
- *    the step failed as "h did not converge").
+ *    the step failed as "h did not converge").  Individual time steps too
+ *    (before: their drift did not check, and the step ran on to its passes).
  * 8. get_stat of a sum that overflows (EKIN at |v| = 1e200) is
  *    DISPH_ERR_NONPHYSICAL, *value untouched (before: DISPH_OK with inf).
  * 9. A density pass whose velocity curl overflows (DISPH weight U = m u ~
@@ -141,39 +142,45 @@ static void test_step_nomem(void) {
   double pos[3 * N], vel[3 * N], m[N], u[N], h[N], ref[3 * N], acc[3 * N], back[3 * N];
   lattice(pos, vel, m, u, h, 0.0);
   reference_acc(DISPH_SCHEME_GDISPH, pos, vel, m, u, h, ref);
-  int tested = 0;
-  for (int k = 0; k < 400; k += 7) {
-    disph_ctx *c = make(DISPH_SCHEME_GDISPH);
-    disph_set_particles(c, N, pos, vel, m, u, h);
-    disph_compute_density(c);
-    disph_compute_forces(c);
-    double hk[N];
-    disph_get_field(c, DISPH_FIELD_H, N, hk);
-    disph_test_alloc_fail_after(k, 1); /* persistent: the restore runs out of memory too */
-    double dt = 0;
-    const int rc = disph_step(c, 1e-3, &dt);
-    disph_test_alloc_fail_after(-1, 0);
-    if (rc == DISPH_OK) {
+  for (int ts = DISPH_TIMESTEPS_GLOBAL; ts <= DISPH_TIMESTEPS_INDIVIDUAL; ts++) {
+    int tested = 0;
+    for (int k = 0; k < 400; k += 7) {
+      disph_ctx *c = make(DISPH_SCHEME_GDISPH);
+      disph_ctx_set_param(c, DISPH_PARAM_TIMESTEPS, ts);
+      disph_set_particles(c, N, pos, vel, m, u, h);
+      disph_compute_density(c);
+      disph_compute_forces(c);
+      disph_test_alloc_fail_after(k, 1); /* persistent: the restore runs out of memory too */
+      double dt = 0;
+      const int rc = disph_step(c, 1e-3, &dt);
+      disph_test_alloc_fail_after(-1, 0);
+      if (rc == DISPH_OK) {
+        disph_ctx_free(c);
+        break;
+      }
+      tested++;
+      CHECK(rc == DISPH_ERR_NOMEM, "step (timesteps %d), allocation %d: rc %d (%s)", ts, k, rc,
+            disph_ctx_last_error(c));
+      disph_get_field(c, DISPH_FIELD_POS, N, back);
+      CHECK(memcmp(back, pos, sizeof pos) == 0, "step (timesteps %d), allocation %d: positions changed",
+            ts, k);
+      /* the context's solved h as the start, like the reference's own solve */
+      const int r2 = disph_compute_density(c) || disph_compute_forces(c);
+      CHECK(!r2, "step (timesteps %d), allocation %d: compute after the failure: %s", ts, k,
+            disph_ctx_last_error(c));
+      disph_get_field(c, DISPH_FIELD_ACC, N, acc);
+      double e = 0, s = 0;
+      for (int i = 0; i < 3 * N; i++) e = fmax(e, fabs(acc[i] - ref[i])), s = fmax(s, fabs(ref[i]));
+      CHECK(e <= 1e-9 * s,
+            "step (timesteps %d), allocation %d: acc differs from a fresh context by %.2e of %.2e",
+            ts, k, e, s);
       disph_ctx_free(c);
-      break;
     }
-    tested++;
-    CHECK(rc == DISPH_ERR_NOMEM, "step, allocation %d: rc %d (%s)", k, rc, disph_ctx_last_error(c));
-    disph_get_field(c, DISPH_FIELD_POS, N, back);
-    CHECK(memcmp(back, pos, sizeof pos) == 0, "step, allocation %d: positions changed", k);
-    /* the context's solved h as the start, like the reference's own solve */
-    const int r2 = disph_compute_density(c) || disph_compute_forces(c);
-    CHECK(!r2, "step, allocation %d: compute after the failure: %s", k, disph_ctx_last_error(c));
-    disph_get_field(c, DISPH_FIELD_ACC, N, acc);
-    double e = 0, s = 0;
-    for (int i = 0; i < 3 * N; i++) e = fmax(e, fabs(acc[i] - ref[i])), s = fmax(s, fabs(ref[i]));
-    CHECK(e <= 1e-9 * s, "step, allocation %d: acc differs from a fresh context by %.2e of %.2e", k,
-          e, s);
-    disph_ctx_free(c);
+    CHECK(tested >= 3, "disph_step (timesteps %d) failed under %d allocation patterns", ts, tested);
+    printf("disph_step (%s steps) under persistent OOM: %d patterns, state restored, next pass "
+           "matches\n",
+           ts == DISPH_TIMESTEPS_GLOBAL ? "global" : "individual", tested);
   }
-  CHECK(tested >= 3, "disph_step failed under %d allocation patterns", tested);
-  printf("disph_step under persistent OOM: %d patterns, state restored, next pass matches\n",
-         tested);
 }
 
 static void test_messages(void) {
@@ -272,8 +279,17 @@ static void test_key_extent(void) {
         "drift to inf: rc %d (%s)", rc, disph_ctx_last_error(c));
   disph_get_field(c, DISPH_FIELD_POS, M, x1);
   CHECK(memcmp(x0, x1, sizeof x0) == 0, "drift to inf: positions not restored");
+  /* the same with individual time steps (their drift is the global step's) */
+  disph_ctx_set_param(c, DISPH_PARAM_TIMESTEPS, DISPH_TIMESTEPS_INDIVIDUAL);
+  disph_set_particles(c, M, pos, vel, m, u, h);
+  rc = disph_step(c, 1e9, &dt);
+  CHECK(rc == DISPH_ERR_NONPHYSICAL && strstr(disph_ctx_last_error(c), "non-finite position"),
+        "individual steps, drift to inf: rc %d (%s)", rc, disph_ctx_last_error(c));
+  disph_get_field(c, DISPH_FIELD_POS, M, x1);
+  CHECK(memcmp(x0, x1, sizeof x0) == 0, "individual steps, drift to inf: positions not restored");
   disph_ctx_free(c);
-  printf("cell keys of extents 5e-324 and 2e308 (set and drifted), drift to inf refused\n");
+  printf("cell keys of extents 5e-324 and 2e308 (set and drifted), drift to inf refused "
+         "(global and individual steps)\n");
 }
 
 /* 8: statistics that overflow */

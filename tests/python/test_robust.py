@@ -129,8 +129,10 @@ def test_degenerate_input_names_the_cause():
         assert cause in str(e.value), str(e.value)
 
 
-def test_u_collapse_stops_before_the_double_range_ends():
+@pytest.mark.parametrize("timesteps", [0, 1])  # the global and the individual steps
+def test_u_collapse_stops_before_the_double_range_ends(timesteps):
     ctx = _expanding(0.0)
+    ctx.set_param("timesteps", timesteps)
     ctx.set_field("u", np.full(ctx.n, 3e-280))
     with pytest.raises(disph.DisphError) as e:
         for _ in range(50):

@@ -59,3 +59,23 @@ def test_individual_steps_do_not_depend_on_threads():
         ctx.step(0.005)
         pos.append(ctx.get("pos").tobytes() + ctx.get("u").tobytes())
     assert pos[0] == pos[1]
+
+
+@pytest.mark.parametrize("timesteps", [0, 1])
+def test_a_short_final_step_is_not_a_stall(timesteps):
+    """A run that advances to t_end ends with whatever is left, possibly far
+    below DT_STALL (1e-9) times its largest step.  That step is dt_max's, not
+    a particle's: both integrators take it (the individual one used to stop
+    with "below DT_STALL", naming a particle that did not set it), and a
+    particle that does ask for a stalled step still stops the run."""
+    sc = scenes.sedov_taylor(n=8)
+    ctx = sc.make_context(scheme="gdisph", threads=1, timesteps=timesteps)
+    dt = ctx.step(sc.t_end)
+    t0 = ctx.stat("time")
+    tiny = 1e-12 * dt
+    assert ctx.step(tiny) == tiny
+    assert ctx.stat("time") == t0 + tiny
+    ctx.set_param("dt_min", sc.t_end)  # now the particles' own steps are too short
+    with pytest.raises(Exception, match="below DT_MIN.*particle"):
+        ctx.step(sc.t_end)
+    assert ctx.stat("time") == t0 + tiny

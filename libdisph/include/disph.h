@@ -615,7 +615,8 @@ DISPH_API int disph_get_field(const disph_ctx *ctx, int field, size_t n, double 
  *  largest step of the run, is DISPH_ERR_NONPHYSICAL naming the particle that
  *  set it, the criterion, and its neighbours (count, nearest distance, range
  *  of u): a collapsing u or coinciding particles stop with a cause instead of
- *  stalling.  Every pass checks its outputs: a NaN or infinite value is
+ *  stalling (a step that dt_max sets, with either DISPH_PARAM_TIMESTEPS, is
+ *  not a stall).  Every pass checks its outputs: a NaN or infinite value is
  *  DISPH_ERR_NONPHYSICAL naming the particle and the quantity.
  *  After a step, the density- and force-pass fields (RHO, Q, P, ACC, DUDT, ...)
  *  are those evaluated at x^{n+1} with the predicted v* = v^n + a^n dt and

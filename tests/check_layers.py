@@ -29,7 +29,7 @@ import sys
 ROOT = os.path.normpath(os.path.join(os.path.dirname(os.path.abspath(__file__)), os.pardir))
 
 # ---- the layers, lowest first (docs/architecture.md) -----------------------
-C_LAYERS = ["core", "eos", "neighbours", "schemes", "passes", "integrators", "parallel", "api"]
+C_LAYERS = ["core", "eos", "neighbours", "schemes", "passes", "parallel", "integrators", "api"]
 
 # Python: module (dotted, under disph) -> layer; a package name covers its
 # submodules.  The longest matching prefix wins.

@@ -224,3 +224,47 @@ def test_csv_rows_keep_messages_on_one_line(tmp_path):
         rows = list(csv.reader(f))
     assert rows[0] == list(stability.COLUMNS)
     assert rows[1][-1] == "line one | line, two" and len(rows[1]) == len(stability.COLUMNS)
+
+
+def test_families_are_asked_not_named(tmp_path):
+    # the runner, the CSV, the plots and STABILITY.md take everything
+    # family-specific from the case and its family: a family the suite has
+    # never heard of (not even registered) runs and gets its figure, notes
+    # and findings; one without a plot hook gets no figure
+    from disph.stability.case import Case, Family, Setup
+    from disph.stability.tube import tube_measure
+
+    seen = {}
+
+    def plot(plt, records, cases, path, quick):
+        seen["plot"] = [c.name for c in cases]
+        fig, ax = plt.subplots()
+        ax.plot([0, 1], [0, 1])
+        fig.savefig(path)
+        plt.close(fig)
+
+    def build(quick):
+        sc = stability.two_state_tube((1.0, 0.0, 1.0), (0.5, 0.0, 0.5), 1.4, 0.02, 50)
+        return Setup(sc, 0.02, meta=sc.metadata, describe="a small tube")
+
+    toy = Family("toy", "a toy family", plot=plot,
+                 notes=lambda base, cases: ["toy note: %d runs of %s" % (
+                     len(base), ",".join(c.name for c in cases))],
+                 findings=lambda base, cases: ["* toy finding over %d runs" % len(base)])
+    bare = Family("bare", "a family without hooks")
+    cases = [Case("toy_tube", toy, build, tube_measure), Case("bare_tube", bare, build)]
+    out = str(tmp_path)
+    recs = stability.run_suite(quick=True, out=out, cases=cases,
+                               forms=(stability.ALL_FORMS["disph"],), log=lambda s: None)
+    assert [(r["case"], r["family"], r["completed"]) for r in recs] == [
+        ("toy_tube", "toy", 1), ("bare_tube", "bare", 1)]
+    rows = stability.read_csv(os.path.join(out, "stability.csv"))
+    assert [(r["case"], r["error_name"]) for r in rows] == [("toy_tube", "rho_l1"),
+                                                            ("bare_tube", "")]
+    assert seen["plot"] == ["toy_tube"]
+    assert os.path.exists(os.path.join(out, "stability_toy.png"))
+    assert not os.path.exists(os.path.join(out, "stability_bare.png"))
+    md = open(os.path.join(out, "STABILITY.md")).read()
+    assert "### a toy family" in md and "### a family without hooks" in md
+    assert "toy note: 1 runs of toy_tube" in md and "* toy finding over 2 runs" in md
+    assert "![toy](stability_toy.png)" in md and "stability_bare.png" not in md

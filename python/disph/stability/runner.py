@@ -9,6 +9,7 @@ import time
 import numpy as np
 
 from .. import errors as _err
+from ..simulation import advance
 from .case import all_cases
 from .csvio import write_csv, write_json
 from .forms import ALL_FORMS, forms_for
@@ -95,19 +96,20 @@ def run_one(case, setup, form, settings, quick, threads=1, ref=None, log=None,
         E0, P0 = _energy(ctx)
         pabs0 = _abs_momentum(sc.mass, sc.vel)
         targets = sorted(list(setup.events), key=lambda e: e[0]) + [(setup.t_end, None)]
-        steps = 0
+        steps = [0]
+
+        def within_budget(ctx):
+            steps[0] += 1
+            el = time.perf_counter() - t0
+            if el > budget["wall_s"] or steps[0] > budget["steps"]:
+                raise _Budget("suite: stopped after %.0f s and %d steps at t = %.6g (last dt "
+                              "%.3g): over the suite's per-run budget (%.0f s, %d steps), "
+                              "the library did not stop" % (
+                                  el, steps[0], ctx.stat("time"), ctx.stat("last_dt"),
+                                  budget["wall_s"], budget["steps"]))
+
         for t_target, fn in targets:
-            tol = 1e-12 * max(1.0, abs(t_target))
-            while ctx.stat("time") < t_target - tol:
-                ctx.step(t_target - ctx.stat("time"))
-                steps += 1
-                el = time.perf_counter() - t0
-                if el > budget["wall_s"] or steps > budget["steps"]:
-                    raise _Budget("suite: stopped after %.0f s and %d steps at t = %.6g (last dt "
-                                  "%.3g): over the suite's per-run budget (%.0f s, %d steps), "
-                                  "the library did not stop" % (
-                                      el, steps, ctx.stat("time"), ctx.stat("last_dt"),
-                                      budget["wall_s"], budget["steps"]))
+            advance(ctx, t_target, on_step=within_budget)
             if fn is not None:
                 if ctx.stat("steps") == 0:
                     ctx.compute_density()

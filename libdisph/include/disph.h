@@ -469,7 +469,8 @@ DISPH_API void disph_ctx_free(disph_ctx *ctx);
  *  Returns DISPH_ERR_PARAM for an unknown id or a value outside
  *  disph_param_bounds() (or not whole for an integer parameter); the old value
  *  is kept.  A change invalidates what depends on it (reading it gives
- *  DISPH_ERR_STATE until recomputed): CFL, AV_ALPHA, AV_BETA and EXT_ACC_*
+ *  DISPH_ERR_STATE until recomputed; disph_param_invalidates() gives it per
+ *  parameter since 0.4): CFL, AV_ALPHA, AV_BETA and EXT_ACC_*
  *  invalidate the force-pass fields; C_FORCE, C_ENERGY, U_FLOOR, NUM_THREADS,
  *  AV_ALPHA_MIN/MAX, AV_DECAY, DT_MIN, DT_STALL, TIMESTEPS and
  *  TIMESTEP_LIMITER invalidate nothing; every other parameter invalidates the
@@ -723,6 +724,28 @@ DISPH_API int disph_ghost_record_offset(const disph_ctx *ctx, int pass, int fiel
  *  default).  Kept by disph_set_particles and disph_checkpoint_load.
  *  Since 0.3 */
 DISPH_API int disph_ctx_set_exchange(disph_ctx *ctx, disph_exchange_fn fn, void *user);
+
+/* ---- Metadata: fields, parameters, equations of state  Since 0.4 -------- */
+/* The library's own tables answer these queries, so that a binding, a      */
+/* snapshot writer or a manual need not copy them.  They take no context    */
+/* (thread-safe).                                                           */
+/* What a change makes stale (disph_param_invalidates); bits 0-3 are also   */
+/* those of the validity word of a DISPH_GHOST_STATE record.                */
+enum disph_stale {
+  DISPH_STALE_DENSITY = 1,   /* the density-pass fields (DISPH_ERR_STATE until computed) */
+  DISPH_STALE_FORCES = 2,    /* the force-pass fields                                  */
+  DISPH_STALE_Z = 4,         /* Z: the next density pass starts it again               */
+  DISPH_STALE_ALPHA = 8,     /* alpha: starts again (AV_ALPHA, or AV_ALPHA_MIN)        */
+  DISPH_STALE_PARTICLES = 16 /* the compute calls give DISPH_ERR_STATE until           */
+                             /* disph_set_particles() (DIM, the periodicity of an axis */
+                             /* in use, the box of a periodic one)                     */
+};
+/** disph_param_invalidates() : the enum disph_stale bits of what a change
+ *  of parameter `param` makes stale (disph_ctx_set_param; DENSITY always
+ *  with FORCES), 0 for none, -1 for an unknown id.  SCHEME gives Z for a
+ *  switch to or from DISPH_EOS only (Z holds another quantity there).
+ *  Since 0.4 */
+DISPH_API int disph_param_invalidates(int param);
 
 /* DISPH_CDEF_END */
 

@@ -8,56 +8,36 @@
 
 #include "disph_internal.h"
 
+/* Z is GDISPH's (P + P_REF)^zeta dV or DISPH_EOS's Y = (P + P_REF) dV: a
+ * switch between the two restarts it (the rule of SCHEME, params.h). */
+static unsigned disph_param_rule_scheme(double old, double value, unsigned stale) {
+  const int z_kind_changed = (old == DISPH_SCHEME_DISPH_EOS) != (value == DISPH_SCHEME_DISPH_EOS);
+  return z_kind_changed ? stale : stale & ~(unsigned)DISPH_STALE_Z;
+}
+
 typedef struct param_def {
   const char *name;
   double def, lo, hi;
   int is_int;
+  unsigned stale; /* enum disph_stale bits */
+  unsigned (*rule)(double old, double value, unsigned stale);
 } param_def;
 
+/* The rows of params.h are in id order from 1, without a gap: row k (from
+ * 1) has id k, so every id 1 .. DISPH_NPARAM - 1 has exactly one row. */
+#define PARAM_AT(id, name, def, lo, hi, is_int, stale, rule) param_at_##id,
+enum { param_at_none = 0, DISPH_PARAMS(PARAM_AT) };
+#undef PARAM_AT
+#define PARAM_IN_ORDER(id, name, def, lo, hi, is_int, stale, rule) \
+  DISPH_STATIC_ASSERT((int)param_at_##id == (int)(id), param_row_##id);
+DISPH_PARAMS(PARAM_IN_ORDER)
+#undef PARAM_IN_ORDER
+
 /* Index = parameter id; entry 0 unused. */
-static const param_def PARAMS[DISPH_NPARAM] = {
-    {NULL, 0, 0, 0, 0},
-    {"dim", 3, 1, 3, 1},
-    {"scheme", DISPH_SCHEME_DISPH, 0, 3, 1},
-    {"gradh", 1, 0, 1, 1},
-    {"kernel", DISPH_KERNEL_CUBIC, 0, 3, 1},
-    {"ngb", 0, 0, 1e4, 0},
-    {"gamma", 5.0 / 3.0, 1.0 + 1e-12, 10, 0},
-    {"av_alpha", 1, 0, 10, 0},
-    {"av_beta", 3, 0, 10, 0},
-    {"av_balsara", 0, 0, 1, 1},
-    {"h_tol", 1e-6, 1e-14, 0.1, 0},
-    {"h_max_iter", 100, 1, 10000, 1},
-    {"cfl", 0.3, 1e-6, 1, 0},
-    {"c_force", 0.25, 1e-6, 10, 0},
-    {"num_threads", 0, 0, 1024, 1},
-    {"box_min_x", 0, -1e300, 1e300, 0},
-    {"box_min_y", 0, -1e300, 1e300, 0},
-    {"box_min_z", 0, -1e300, 1e300, 0},
-    {"box_max_x", 1, -1e300, 1e300, 0},
-    {"box_max_y", 1, -1e300, 1e300, 0},
-    {"box_max_z", 1, -1e300, 1e300, 0},
-    {"periodic_x", 0, 0, 1, 1},
-    {"periodic_y", 0, 0, 1, 1},
-    {"periodic_z", 0, 0, 1, 1},
-    {"ext_acc_x", 0, -1e300, 1e300, 0},
-    {"ext_acc_y", 0, -1e300, 1e300, 0},
-    {"ext_acc_z", 0, -1e300, 1e300, 0},
-    {"c_energy", 0.3, 1e-6, 10, 0},
-    {"u_floor", 0, 0, 1e300, 0},
-    {"h_weight", DISPH_H_WEIGHT_NUMBER, 0, 1, 1},
-    {"zeta", 0.1, 1e-3, 1, 0},
-    {"p_floor", 0, -1e300, 1e300, 0},
-    {"p_ref", 0, 0, 1e300, 0},
-    {"av_switch", DISPH_AV_SWITCH_NONE, 0, 2, 1},
-    {"av_alpha_min", 0.02, 0, 10, 0},
-    {"av_alpha_max", 2, 0, 10, 0},
-    {"av_decay", 0, 0, 10, 0},
-    {"dt_min", 0, 0, 1e300, 0},
-    {"dt_stall", 1e-9, 0, 1, 0},
-    {"timesteps", DISPH_TIMESTEPS_GLOBAL, 0, 1, 1},
-    {"timestep_limiter", 1, 0, 1, 1},
-};
+#define PARAM_ROW(id, name, def, lo, hi, is_int, stale, rule) \
+  [id] = {name, def, lo, hi, is_int, (unsigned)(stale), rule},
+static const param_def PARAMS[DISPH_NPARAM] = {DISPH_PARAMS(PARAM_ROW)};
+#undef PARAM_ROW
 
 static long alloc_countdown = -1;
 static int alloc_persist = 0;
@@ -178,30 +158,9 @@ DISPH_API int disph_ctx_set_param(disph_ctx *ctx, int param, double value) {
     return disph_ctx_seterr(ctx, DISPH_ERR_PARAM, "parameter %s = %g must be a whole number",
                             d->name, value);
   if (ctx->param[param] != value) {
-    /* Z means GDISPH's P^zeta dV or DISPH_EOS's Y: a switch between them restarts it */
-    if (param == DISPH_PARAM_SCHEME && (value == DISPH_SCHEME_DISPH_EOS ||
-                                        ctx->param[param] == DISPH_SCHEME_DISPH_EOS))
-      ctx->z_set = 0;
+    const double old = ctx->param[param];
     ctx->param[param] = value;
-    /* Z = (P + P_REF)^zeta dV depends on zeta and P_REF, and the start of
-     * an evolved weight on the scheme */
-    if (param == DISPH_PARAM_ZETA || param == DISPH_PARAM_P_REF) ctx->z_set = 0;
-    /* Invalidate what depends on the parameter: the time-step coefficients
-     * other than CFL and the thread count leave computed fields valid. */
-    if (param == DISPH_PARAM_AV_SWITCH) ctx->alpha_set = 0; /* restart alpha at AV_ALPHA */
-    if (param == DISPH_PARAM_CFL || param == DISPH_PARAM_AV_ALPHA ||
-        param == DISPH_PARAM_AV_BETA || param == DISPH_PARAM_EXT_ACC_X ||
-        param == DISPH_PARAM_EXT_ACC_Y || param == DISPH_PARAM_EXT_ACC_Z) {
-      ctx->have_forces = 0;
-    } else if (param != DISPH_PARAM_NUM_THREADS && param != DISPH_PARAM_C_FORCE &&
-               param != DISPH_PARAM_C_ENERGY && param != DISPH_PARAM_U_FLOOR &&
-               param != DISPH_PARAM_AV_ALPHA_MIN && param != DISPH_PARAM_AV_ALPHA_MAX &&
-               param != DISPH_PARAM_AV_DECAY && param != DISPH_PARAM_DT_MIN &&
-               param != DISPH_PARAM_DT_STALL && param != DISPH_PARAM_TIMESTEPS &&
-               param != DISPH_PARAM_TIMESTEP_LIMITER) {
-      ctx->have_density = 0;
-      ctx->have_forces = 0;
-    }
+    disph_invalidate(ctx, d->rule ? d->rule(old, value, d->stale) : d->stale);
   }
   disph_ctx_clear_error(ctx);
   return DISPH_OK;
@@ -234,6 +193,10 @@ DISPH_API int disph_param_default(int param, double *value) {
 
 DISPH_API const char *disph_param_name(int param) {
   return param_valid(param) ? PARAMS[param].name : NULL;
+}
+
+DISPH_API int disph_param_invalidates(int param) {
+  return param_valid(param) ? (int)PARAMS[param].stale : -1;
 }
 
 DISPH_API const char *disph_scheme_name(int scheme) {

@@ -10,6 +10,7 @@
 #include "disph.h"
 #include "fields.h"
 #include "kernel.h"
+#include "params.h"
 
 #ifdef _OPENMP
 #include <omp.h>
@@ -36,7 +37,6 @@ static inline int disph_omp_nthreads(void) { return 1; }
 /* The neighbour loops run in parallel from this many particles. */
 #define DISPH_PAR_MIN_NGB 4096
 
-#define DISPH_NPARAM 41      /* parameter ids are 1 .. DISPH_NPARAM - 1 */
 #define DISPH_NFIELD 23      /* field ids are 0 .. DISPH_NFIELD - 1     */
 #define DISPH_ERRLEN 640
 /* disph_step stops with "u collapsed" below this specific energy (any unit
@@ -136,6 +136,49 @@ struct disph_ctx {
   void *xuser;
   int in_exchange; /* inside xfn: unpack leaves the cells and validity to the step */
 };
+
+/* What the context holds as current, changed only through the four calls
+ * below: the bits are those of enum disph_stale (disph.h), which are also
+ * the validity word of a DISPH_GHOST_STATE record -- DENSITY the results of
+ * the density pass (have_density), FORCES those of the force pass
+ * (have_forces; made from the density pass's, never current without them),
+ * Z the evolved weight (z_set), ALPHA the switched alpha (alpha_set) -- and,
+ * internal, DISPH_STALE_CELLS: the cells do not match the positions
+ * (tree_stale; the next compute call rebuilds them).  DISPH_STALE_PARTICLES
+ * has no flag: the compute calls compare the geometry with the particles'. */
+#define DISPH_STALE_CELLS 256u
+#define DISPH_VALIDITY_BITS \
+  ((unsigned)(DISPH_STALE_DENSITY | DISPH_STALE_FORCES | DISPH_STALE_Z | DISPH_STALE_ALPHA))
+/* the DISPH_STALE_* bits of what is current (DENSITY, FORCES, Z, ALPHA) */
+static inline unsigned disph_validity(const disph_ctx *ctx) {
+  return (ctx->have_density ? (unsigned)DISPH_STALE_DENSITY : 0u) |
+         (ctx->have_forces ? (unsigned)DISPH_STALE_FORCES : 0u) |
+         (ctx->z_set ? (unsigned)DISPH_STALE_Z : 0u) |
+         (ctx->alpha_set ? (unsigned)DISPH_STALE_ALPHA : 0u);
+}
+/* `what` is no longer current (DENSITY takes FORCES with it) */
+static inline void disph_invalidate(disph_ctx *ctx, unsigned what) {
+  if (what & DISPH_STALE_DENSITY) ctx->have_density = 0, ctx->have_forces = 0;
+  if (what & DISPH_STALE_FORCES) ctx->have_forces = 0;
+  if (what & DISPH_STALE_Z) ctx->z_set = 0;
+  if (what & DISPH_STALE_ALPHA) ctx->alpha_set = 0;
+  if (what & DISPH_STALE_CELLS) ctx->tree_stale = 1;
+}
+/* `what` has just been computed or set: it is current */
+static inline void disph_validate(disph_ctx *ctx, unsigned what) {
+  if (what & DISPH_STALE_DENSITY) ctx->have_density = 1;
+  if (what & DISPH_STALE_FORCES) ctx->have_forces = 1;
+  if (what & DISPH_STALE_Z) ctx->z_set = 1;
+  if (what & DISPH_STALE_ALPHA) ctx->alpha_set = 1;
+  if (what & DISPH_STALE_CELLS) ctx->tree_stale = 0;
+}
+/* exactly the DENSITY, FORCES, Z and ALPHA bits of `word` are current (a
+ * state restored from a checkpoint or records; FORCES only with DENSITY) */
+static inline void disph_set_validity(disph_ctx *ctx, unsigned word) {
+  if (!(word & DISPH_STALE_DENSITY)) word &= ~(unsigned)DISPH_STALE_FORCES;
+  disph_invalidate(ctx, DISPH_VALIDITY_BITS & ~word);
+  disph_validate(ctx, word & DISPH_VALIDITY_BITS);
+}
 
 /* ghosts.c */
 /* 1 if sorted particle k is a ghost */

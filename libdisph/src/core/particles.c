@@ -252,7 +252,7 @@ DISPH_API int disph_set_particles(disph_ctx *ctx, size_t n, const double *pos, c
   disph_ctx_free_state(ctx);
   *ctx = tmp;
   ctx->nactive = 0;
-  ctx->have_density = ctx->have_forces = 0;
+  disph_invalidate(ctx, DISPH_STALE_DENSITY);
   disph_ctx_clear_error(ctx);
   return DISPH_OK;
 }
@@ -342,8 +342,8 @@ DISPH_API int disph_set_field(disph_ctx *ctx, int field, size_t n, const double 
     for (size_t k = 0; k < n; k++)
       if (!ctx->active[k]) ctx->S[k] /= sch->q_per_S(ctx, k);
   }
-  if (field == DISPH_FIELD_Z) ctx->z_set = 1;
-  if (field == DISPH_FIELD_ALPHA) ctx->alpha_set = 1;
+  if (field == DISPH_FIELD_Z) disph_validate(ctx, DISPH_STALE_Z);
+  if (field == DISPH_FIELD_ALPHA) disph_validate(ctx, DISPH_STALE_ALPHA);
   if (field == DISPH_FIELD_RHO || field == DISPH_FIELD_P) { /* P/rho of the ghosts */
     for (size_t k = 0; k < n; k++)
       if (!ctx->active[k] && ctx->rho[k] > 0) ctx->prho[k] = disph_eos_prho(ctx, k);
@@ -354,7 +354,7 @@ DISPH_API int disph_set_field(disph_ctx *ctx, int field, size_t n, const double 
       for (size_t k = 0; k < n; k++)
         for (int c = 0; c < 3; c++) ctx->pos[3 * k + c] = old_pos[3 * (size_t)ctx->order[k] + c];
       free(old_pos);
-      ctx->have_density = ctx->have_forces = 0;
+      disph_invalidate(ctx, DISPH_STALE_DENSITY);
       return rc;
     }
     free(old_pos);
@@ -363,11 +363,9 @@ DISPH_API int disph_set_field(disph_ctx *ctx, int field, size_t n, const double 
     /* only ghosts' h: the active particles' density sums use their own h,
      * so they stay valid; the cells' reach follows the new h */
     disph_cells_refresh_h(ctx);
-    ctx->have_forces = 0;
-  } else if (is_input) {
-    ctx->have_density = ctx->have_forces = 0;
+    disph_invalidate(ctx, DISPH_STALE_FORCES);
   } else {
-    ctx->have_forces = 0;
+    disph_invalidate(ctx, is_input ? DISPH_STALE_DENSITY : DISPH_STALE_FORCES);
   }
   disph_ctx_clear_error(ctx);
   return DISPH_OK;
@@ -391,8 +389,8 @@ DISPH_API int disph_set_field_i32(disph_ctx *ctx, int field, size_t n, const int
   }
   int32_t *dst = field == DISPH_FIELD_FLAGS ? ctx->flags : ctx->mat;
   for (size_t i = 0; i < n; i++) dst[ctx->rank[i]] = data[i];
-  if (field == DISPH_FIELD_MATERIAL) ctx->have_density = 0, ctx->z_set = 0;
-  ctx->have_forces = 0;
+  disph_invalidate(ctx, field == DISPH_FIELD_MATERIAL ? DISPH_STALE_DENSITY | DISPH_STALE_Z
+                                                     : DISPH_STALE_FORCES);
   disph_ctx_clear_error(ctx);
   return DISPH_OK;
 }
@@ -445,7 +443,7 @@ DISPH_API int disph_set_active(disph_ctx *ctx, size_t nactive, const size_t *idx
     ctx->active[ctx->rank[i]] = nactive ? mark[i] : (unsigned char)(i < nloc);
   free(mark);
   ctx->nactive = nactive ? nactive : (ctx->nghost ? nloc : 0);
-  ctx->have_density = ctx->have_forces = 0;
+  disph_invalidate(ctx, DISPH_STALE_DENSITY);
   disph_ctx_clear_error(ctx);
   return DISPH_OK;
 }

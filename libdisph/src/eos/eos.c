@@ -94,8 +94,7 @@ DISPH_API int disph_ctx_set_material(disph_ctx *ctx, int material, int eos, cons
   m->set = 1;
   memcpy(m->par, params, (size_t)nparams * sizeof *params);
   if (material == 0 && eos == DISPH_EOS_IDEAL) ctx->param[DISPH_PARAM_GAMMA] = params[0];
-  ctx->have_density = ctx->have_forces = 0;
-  ctx->z_set = 0;
+  disph_invalidate(ctx, DISPH_STALE_DENSITY | DISPH_STALE_Z);
   disph_ctx_clear_error(ctx);
   return DISPH_OK;
 }
@@ -111,8 +110,7 @@ DISPH_API int disph_ctx_set_material_callback(disph_ctx *ctx, int material, disp
   m->set = 1;
   m->fn = fn;
   m->user = user;
-  ctx->have_density = ctx->have_forces = 0;
-  ctx->z_set = 0;
+  disph_invalidate(ctx, DISPH_STALE_DENSITY | DISPH_STALE_Z);
   disph_ctx_clear_error(ctx);
   return DISPH_OK;
 }

@@ -270,9 +270,9 @@ void disph_cells_free(disph_tree *t) {
  * half-built tree. */
 static int cells_build(disph_ctx *ctx);
 int disph_cells_build(disph_ctx *ctx) {
-  ctx->tree_stale = 1;
+  disph_invalidate(ctx, DISPH_STALE_CELLS);
   const int rc = cells_build(ctx);
-  if (!rc) ctx->tree_stale = 0;
+  if (!rc) disph_validate(ctx, DISPH_STALE_CELLS);
   return rc;
 }
 
@@ -323,7 +323,7 @@ static int cells_build(disph_ctx *ctx) {
   double *scr;
   int *perm;
   if (!keep && ctx->acc && ctx->dudt) {
-    ctx->have_forces = 0; /* from here, whatever happens */
+    disph_invalidate(ctx, DISPH_STALE_FORCES); /* from here, whatever happens */
     key = (uint64_t *)ctx->acc, scr = ctx->acc + n, perm = (int *)ctx->dudt;
   } else {
     key = disph_ws_take(ctx, DISPH_WS_PASS, n * (3 * sizeof(double) + sizeof(int)));
@@ -429,7 +429,7 @@ static int cells_build(disph_ctx *ctx) {
     }
   }
 #undef MOVES
-  if (!keep) ctx->have_density = ctx->have_forces = 0;
+  if (!keep) disph_invalidate(ctx, DISPH_STALE_DENSITY);
   int rc;
 
   disph_tree *t = &ctx->tree;

@@ -89,8 +89,10 @@ DISPH_API int disph_checkpoint_save(const disph_ctx *ctx_c, void *buf, size_t si
   s.e_clipped = ctx->e_clipped, s.dt_largest = ctx->dt_largest;
   s.steps = ctx->steps, s.u_clips = ctx->u_clips, s.p_floored = ctx->p_floored;
   s.nactive = (int64_t)ctx->nactive, s.h_iter_max = ctx->h_iter_max;
-  s.have_density = ctx->have_density, s.have_forces = ctx->have_forces;
-  s.z_set = ctx->z_set, s.alpha_set = ctx->alpha_set;
+  const unsigned valid = disph_validity(ctx);
+  s.have_density = (valid & DISPH_STALE_DENSITY) != 0;
+  s.have_forces = (valid & DISPH_STALE_FORCES) != 0;
+  s.z_set = (valid & DISPH_STALE_Z) != 0, s.alpha_set = (valid & DISPH_STALE_ALPHA) != 0;
   for (int d = 0; d < 3; d++)
     s.box_lo[d] = ctx->box_lo[d], s.box_len[d] = ctx->box_len[d], s.periodic[d] = ctx->periodic[d];
   memcpy(p, &s, sizeof s), p += sizeof s;
@@ -174,8 +176,10 @@ DISPH_API int disph_checkpoint_load(disph_ctx *ctx, const void *buf, size_t size
   tmp.e_clipped = s.e_clipped, tmp.dt_largest = s.dt_largest;
   tmp.steps = (long)s.steps, tmp.u_clips = (long)s.u_clips, tmp.p_floored = (long)s.p_floored;
   tmp.nactive = (size_t)s.nactive, tmp.h_iter_max = s.h_iter_max;
-  tmp.have_density = s.have_density, tmp.have_forces = s.have_forces;
-  tmp.z_set = s.z_set, tmp.alpha_set = s.alpha_set;
+  disph_set_validity(&tmp, (s.have_density ? (unsigned)DISPH_STALE_DENSITY : 0u) |
+                               (s.have_forces ? (unsigned)DISPH_STALE_FORCES : 0u) |
+                               (s.z_set ? (unsigned)DISPH_STALE_Z : 0u) |
+                               (s.alpha_set ? (unsigned)DISPH_STALE_ALPHA : 0u));
   for (int d = 0; d < 3; d++)
     tmp.box_lo[d] = s.box_lo[d], tmp.box_len[d] = s.box_len[d], tmp.periodic[d] = s.periodic[d];
   int fail = 0;
@@ -230,12 +234,12 @@ DISPH_API int disph_checkpoint_load(disph_ctx *ctx, const void *buf, size_t size
     tmp.rank[o] = (int)k;
   }
   /* the cells of the saved arrangement (a stable sort of sorted keys keeps it) */
-  const int keep_d = tmp.have_density, keep_f = tmp.have_forces;
+  const unsigned keep = disph_validity(&tmp);
   const size_t na = tmp.nactive;
   tmp.nactive = 1; /* keep every result through the rebuild */
   int rc = disph_cells_build(&tmp);
   tmp.nactive = na;
-  tmp.have_density = keep_d, tmp.have_forces = keep_f;
+  disph_set_validity(&tmp, keep);
   if (rc) {
     memcpy(ctx->err, tmp.err, sizeof ctx->err);
     disph_ctx_free_state(&tmp);

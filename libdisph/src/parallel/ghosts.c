@@ -22,7 +22,7 @@ DISPH_API int disph_ctx_set_nghost(disph_ctx *ctx, size_t nghost) {
   ctx->nghost = nghost;
   for (size_t k = 0; k < ctx->n; k++) ctx->active[k] = (unsigned char)!disph_is_ghost(ctx, k);
   ctx->nactive = nghost ? ctx->n - nghost : 0;
-  ctx->have_density = ctx->have_forces = 0;
+  disph_invalidate(ctx, DISPH_STALE_DENSITY);
   disph_ctx_clear_error(ctx);
   return DISPH_OK;
 }
@@ -127,8 +127,7 @@ DISPH_API int disph_ghost_pack(const disph_ctx *ctx_c, int pass, size_t nidx, co
   if (rc) return rc;
   const disph_scheme_def *sch = disph_scheme_get(disph_ctx_ipar(ctx, DISPH_PARAM_SCHEME));
   if (pass == DISPH_GHOST_STATE) {
-    const double word = (double)(ctx->have_density | ctx->have_forces << 1 | ctx->z_set << 2 |
-                                 ctx->alpha_set << 3);
+    const double word = (double)disph_validity(ctx);
     for (size_t a = 0; a < nidx; a++) {
       const size_t k = (size_t)ctx->rank[idx[a]];
       double *o = buf + a * STATE_SIZE;
@@ -224,7 +223,7 @@ static int unpack_state(disph_ctx *ctx, size_t nidx, const size_t *idx, const do
   unsigned char *mark = disph_calloc(n, 1);
   if (!mark) return disph_ctx_seterr(ctx, DISPH_ERR_NOMEM, "out of memory");
   int rc = DISPH_OK;
-  unsigned all = 15;
+  unsigned all = DISPH_VALIDITY_BITS;
   for (size_t a = 0; a < n && !rc; a++) {
     if (mark[idx[a]]) {
       rc = disph_ctx_seterr(ctx, DISPH_ERR_INVALID_ARG, "idx[%zu] = %zu is a duplicate", a, idx[a]);
@@ -301,14 +300,10 @@ static int unpack_state(disph_ctx *ctx, size_t nidx, const size_t *idx, const do
   rc = disph_cells_build(ctx);
   ctx->nactive = na;
   if (rc) {
-    ctx->tree_stale = 1;
-    ctx->have_density = ctx->have_forces = 0;
+    disph_invalidate(ctx, DISPH_STALE_CELLS | DISPH_STALE_DENSITY);
     return rc;
   }
-  ctx->have_density = (all & 1) != 0;
-  ctx->have_forces = ctx->have_density && (all & 2);
-  ctx->z_set = (all & 4) != 0;
-  ctx->alpha_set = (all & 8) != 0;
+  disph_set_validity(ctx, all); /* the validity word's bits are enum disph_stale's */
   disph_ctx_clear_error(ctx);
   return DISPH_OK;
 }
@@ -391,13 +386,10 @@ DISPH_API int disph_ghost_unpack(disph_ctx *ctx, int pass, size_t nidx, const si
   if (pass == DISPH_GHOST_DENSITY) {
     /* new positions: the cells are rebuilt by the step (inside an exchange)
      * or by the next compute call */
-    if (!ctx->in_exchange) {
-      ctx->tree_stale = 1;
-      ctx->have_density = ctx->have_forces = 0;
-    }
+    if (!ctx->in_exchange) disph_invalidate(ctx, DISPH_STALE_CELLS | DISPH_STALE_DENSITY);
   } else {
     if (has_h && !ctx->tree_stale) disph_cells_refresh_h(ctx);
-    if (!ctx->in_exchange) ctx->have_forces = 0;
+    if (!ctx->in_exchange) disph_invalidate(ctx, DISPH_STALE_FORCES);
   }
   disph_ctx_clear_error(ctx);
   return DISPH_OK;

@@ -779,7 +779,7 @@ int disph_density_run(disph_ctx *ctx, int restore_h) {
   /* the pass writes its outputs in place: until it succeeds none of them is
    * valid (tests/fuzz: a failed pass after a stalled step left div v = inf
    * readable with DISPH_OK); the callers set the flags again on success */
-  ctx->have_density = ctx->have_forces = 0;
+  disph_invalidate(ctx, DISPH_STALE_DENSITY);
   double *h0 = NULL;
   if (restore_h) {
     /* in the step's work buffer, at the step's size: the callers that restore

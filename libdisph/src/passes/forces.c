@@ -422,7 +422,7 @@ int disph_forces_run(disph_ctx *ctx) {
    * succeeds they are not valid, and a failed pass leaves them invalid
    * (disph_compute_forces then reports DISPH_ERR_STATE for them).  Inactive
    * particles keep their values. */
-  ctx->have_forces = 0;
+  disph_invalidate(ctx, DISPH_STALE_FORCES);
   fout o;
   o.acc = ctx->acc, o.dudt = ctx->dudt, o.vsig = ctx->vsig, o.duh = duh;
   double *B = mu ? NULL : buf, *D = mu ? NULL : buf + n;

@@ -30,7 +30,7 @@ void disph_av_switch_start(disph_ctx *ctx) {
   const double a0 = ctx->param[sw == DISPH_AV_SWITCH_MORRIS ? DISPH_PARAM_AV_ALPHA
                                                              : DISPH_PARAM_AV_ALPHA_MIN];
   for (size_t k = 0; k < ctx->n; k++) ctx->alpha[k] = a0;
-  ctx->alpha_set = 1;
+  disph_validate(ctx, DISPH_STALE_ALPHA);
 }
 
 static void update(disph_ctx *ctx, double dt1, const double *dts, const double *divv_old);

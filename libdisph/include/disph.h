@@ -729,6 +729,24 @@ DISPH_API int disph_ctx_set_exchange(disph_ctx *ctx, disph_exchange_fn fn, void 
 /* The library's own tables answer these queries, so that a binding, a      */
 /* snapshot writer or a manual need not copy them.  They take no context    */
 /* (thread-safe).                                                           */
+/*                                                                          */
+/* Units are dimension strings (the library converts nothing): the factors  */
+/* M (mass), L (length) and T (time) in that order, each present only with  */
+/* a nonzero integer exponent e, written "X" for e = 1 and "X^e" otherwise, */
+/* separated by one space: velocity "L T^-1", pressure "M L^-1 T^-2"; "1"   */
+/* for a dimensionless field, "" for one whose dimension depends on the     */
+/* configuration (Z: pressure^zeta L^3, zeta = 1 for DISPH_EOS; GRADH_G:    */
+/* the formulation's weight, m, m u or Z).                                  */
+enum disph_field_bit {            /* disph_field_flags()                     */
+  DISPH_FIELD_BIT_OUTPUT = 1,     /* written to snapshots (it has a snapshot name) */
+  DISPH_FIELD_BIT_INT32 = 2,      /* int32 (disph_get_field_i32), else double */
+  DISPH_FIELD_BIT_VECTOR = 4,     /* (n,3), else (n)                         */
+  DISPH_FIELD_BIT_SETTABLE = 8,   /* disph_set_field / _i32 accept it (a      */
+                                  /* density-pass output for inactive         */
+                                  /* particles only)                          */
+  DISPH_FIELD_BIT_DENSITY = 16,   /* made by the density pass                 */
+  DISPH_FIELD_BIT_FORCE = 32      /* made by the force pass (neither: state)  */
+};
 /* What a change makes stale (disph_param_invalidates); bits 0-3 are also   */
 /* those of the validity word of a DISPH_GHOST_STATE record.                */
 enum disph_stale {
@@ -740,6 +758,23 @@ enum disph_stale {
                              /* disph_set_particles() (DIM, the periodicity of an axis */
                              /* in use, the box of a periodic one)                     */
 };
+/** disph_field_units() : the dimension string of a field (see above); NULL
+ *  for an unknown id.  Since 0.4 */
+DISPH_API const char *disph_field_units(int field);
+/** disph_field_description() : one line on what the field holds, for
+ *  snapshot attributes and manuals; NULL for an unknown id.  Since 0.4 */
+DISPH_API const char *disph_field_description(int field);
+/** disph_field_snapshot_name() : the dataset name of the field in a
+ *  SWIFT-layout snapshot ("Coordinates", "Velocities", "Masses",
+ *  "InternalEnergies", "Densities", ...; the library's own fields
+ *  "DisphSmoothingLengths" (h, support 2h: SWIFT's "SmoothingLengths" is
+ *  2h / gamma_K, which a writer derives), "ViscosityParameters",
+ *  "MaterialIDs", ...), unique among the fields; NULL for an unknown id or
+ *  a field not written to snapshots.  Since 0.4 */
+DISPH_API const char *disph_field_snapshot_name(int field);
+/** disph_field_flags() : the enum disph_field_bit bits of a field, -1 for an
+ *  unknown id.  Since 0.4 */
+DISPH_API int disph_field_flags(int field);
 /** disph_param_invalidates() : the enum disph_stale bits of what a change
  *  of parameter `param` makes stale (disph_ctx_set_param; DENSITY always
  *  with FORCES), 0 for none, -1 for an unknown id.  SCHEME gives Z for a

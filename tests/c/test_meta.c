@@ -1,4 +1,8 @@
 /* test_meta.c -- the metadata queries against what the library does:
+ *  - the field table: units in the documented form and dimensionally right
+ *    (vel = pos / T, P = rho u, ...), a description, a unique snapshot name
+ *    for every field written to snapshots (every state field is), and flags
+ *    that match what get_field, get_field_i32 and set_field do;
  *  - the parameter table: every id from 1 up to the first unknown one has a
  *    name, bounds holding its default and a new context's value, and
  *    disph_param_invalidates() says exactly what a change makes stale
@@ -219,7 +223,201 @@ static void test_param_particles(void) {
   }
 }
 
+/* ---- fields ------------------------------------------------------------ */
+
+static int nfields(void) {
+  int f = 0;
+  while (disph_field_name(f)) f++;
+  return f;
+}
+
+/* The exponents of M, L, T of a units string in disph.h's form ("M L^-1
+ * T^-2", "1"); 0 if it is not in that form (order, spacing, "X^1" and
+ * "X^0" are refused: the form is canonical). */
+static int parse_units(const char *s, int e[3]) {
+  static const char SYM[3] = {'M', 'L', 'T'};
+  e[0] = e[1] = e[2] = 0;
+  if (!strcmp(s, "1")) return 1;
+  int next = 0; /* the first symbol still allowed */
+  const char *p = s;
+  while (*p) {
+    int k = next;
+    while (k < 3 && *p != SYM[k]) k++;
+    if (k == 3) return 0;
+    p++;
+    int x = 1;
+    if (*p == '^') {
+      char *end;
+      const long v = strtol(p + 1, &end, 10);
+      if (end == p + 1 || v == 0 || v == 1 || (p[1] == '+')) return 0;
+      x = (int)v;
+      p = end;
+    }
+    e[k] = x;
+    next = k + 1;
+    if (*p == ' ' && p[1]) p++;
+    else if (*p) return 0;
+  }
+  return next > 0;
+}
+
+/* the dimension of field f (exponents of M, L, T), checked parseable */
+static void dims(int f, int e[3]) {
+  const char *u = disph_field_units(f);
+  CHECK(u && parse_units(u, e), "%s: units '%s' not in the documented form", disph_field_name(f),
+        u ? u : "(null)");
+}
+
+/* e = a + k b */
+static int is_dim(const int e[3], const int a[3], int k, const int b[3]) {
+  for (int i = 0; i < 3; i++)
+    if (e[i] != a[i] + k * b[i]) return 0;
+  return 1;
+}
+
+static void test_field_table(void) {
+  const int nf = nfields();
+  CHECK(nf == DISPH_FIELD_ALPHA + 1, "fields 0 .. %d named, the enum ends at %d", nf - 1,
+        DISPH_FIELD_ALPHA);
+  for (int f = 0; f < nf; f++) {
+    const char *nm = disph_field_name(f), *u = disph_field_units(f);
+    const char *d = disph_field_description(f), *sn = disph_field_snapshot_name(f);
+    const int fl = disph_field_flags(f);
+    CHECK(u != NULL, "%s: no units", nm);
+    CHECK(d && strlen(d) > 10, "%s: no description", nm);
+    CHECK(fl >= 0 && fl < 64, "%s: flags %d", nm, fl);
+    CHECK(!!(fl & DISPH_FIELD_BIT_VECTOR) == (disph_field_components(f) == 3),
+          "%s: vector bit %d, %d components", nm, fl, disph_field_components(f));
+    CHECK(!((fl & DISPH_FIELD_BIT_DENSITY) && (fl & DISPH_FIELD_BIT_FORCE)),
+          "%s: made by both passes", nm);
+    if (fl & DISPH_FIELD_BIT_OUTPUT) {
+      CHECK(sn && sn[0] >= 'A' && sn[0] <= 'Z', "%s: snapshot name '%s'", nm, sn ? sn : "(null)");
+      for (const char *c = sn; c && *c; c++)
+        CHECK((*c >= 'A' && *c <= 'Z') || (*c >= 'a' && *c <= 'z') || (*c >= '0' && *c <= '9'),
+              "%s: snapshot name '%s' is not one word", nm, sn);
+      for (int g = 0; g < f && sn; g++)
+        CHECK(!disph_field_snapshot_name(g) || strcmp(sn, disph_field_snapshot_name(g)),
+              "%s and %s share the snapshot name %s", disph_field_name(g), nm, sn);
+    } else {
+      CHECK(sn == NULL, "%s: not written to snapshots, yet named %s", nm, sn);
+    }
+    /* the dimension-dependent fields are the documented two */
+    const int free_dim = f == DISPH_FIELD_Z || f == DISPH_FIELD_GRADH_G;
+    CHECK(u && (u[0] == '\0') == free_dim, "%s: units '%s'", nm, u ? u : "");
+  }
+  /* what a restart from a snapshot needs is written */
+  static const int state[] = {DISPH_FIELD_POS, DISPH_FIELD_VEL, DISPH_FIELD_MASS, DISPH_FIELD_U,
+                              DISPH_FIELD_H, DISPH_FIELD_FLAGS, DISPH_FIELD_MATERIAL,
+                              DISPH_FIELD_Z, DISPH_FIELD_ALPHA};
+  for (size_t k = 0; k < sizeof state / sizeof state[0]; k++)
+    CHECK(disph_field_flags(state[k]) & DISPH_FIELD_BIT_OUTPUT, "%s is not written to snapshots",
+          disph_field_name(state[k]));
+  const int unk[3] = {-1, nf, 1000};
+  for (int k = 0; k < 3; k++)
+    CHECK(!disph_field_units(unk[k]) && !disph_field_description(unk[k]) &&
+              !disph_field_snapshot_name(unk[k]) && disph_field_flags(unk[k]) == -1,
+          "unknown field %d answered", unk[k]);
+  /* the units against physics, not against the table */
+  int x[3], v[3], a[3], m[3], u[3], du[3], rho[3], p[3], e[3];
+  static const int T[3] = {0, 0, 1}, ONE[3] = {0, 0, 0}, M[3] = {1, 0, 0}, L[3] = {0, 1, 0};
+  dims(DISPH_FIELD_POS, x), dims(DISPH_FIELD_VEL, v), dims(DISPH_FIELD_ACC, a);
+  dims(DISPH_FIELD_MASS, m), dims(DISPH_FIELD_U, u), dims(DISPH_FIELD_DUDT, du);
+  dims(DISPH_FIELD_RHO, rho), dims(DISPH_FIELD_P, p);
+  CHECK(is_dim(x, ONE, 1, L) && is_dim(m, ONE, 1, M), "pos, mass: L, M");
+  CHECK(is_dim(v, x, -1, T) && is_dim(a, v, -1, T), "vel = pos / T, acc = vel / T");
+  CHECK(is_dim(u, v, 1, v) && is_dim(du, u, -1, T), "u = vel^2, dudt = u / T");
+  CHECK(is_dim(rho, m, -3, x), "rho = m / L^3");
+  CHECK(is_dim(p, rho, 1, u), "P = rho u");
+  dims(DISPH_FIELD_Q, e);
+  CHECK(is_dim(e, p, 0, p), "q: the units of P");
+  dims(DISPH_FIELD_CS, e);
+  CHECK(is_dim(e, v, 0, v), "cs: a velocity");
+  dims(DISPH_FIELD_VSIG, e);
+  CHECK(is_dim(e, v, 0, v), "vsig: a velocity");
+  dims(DISPH_FIELD_H, e);
+  CHECK(is_dim(e, x, 0, x), "h: a length");
+  dims(DISPH_FIELD_DT, e);
+  CHECK(is_dim(e, T, 0, T), "dt: a time");
+  dims(DISPH_FIELD_DIVV, e);
+  CHECK(is_dim(e, v, -1, x), "div v = vel / L");
+  dims(DISPH_FIELD_CURLV, e);
+  CHECK(is_dim(e, v, -1, x), "curl v = vel / L");
+  static const int dimless[] = {DISPH_FIELD_GRADH, DISPH_FIELD_NNGB, DISPH_FIELD_BALSARA,
+                                DISPH_FIELD_FLAGS, DISPH_FIELD_MATERIAL, DISPH_FIELD_ALPHA};
+  for (size_t k = 0; k < sizeof dimless / sizeof dimless[0]; k++) {
+    dims(dimless[k], e);
+    CHECK(is_dim(e, ONE, 0, ONE), "%s: dimensionless", disph_field_name(dimless[k]));
+  }
+  /* the parser refuses what the form excludes */
+  static const char *bad[] = {"L M", "L^1", "L^0", "L  T^-1", "L T^-1 ", "", "x", "L^", "M^+2"};
+  for (size_t k = 0; k < sizeof bad / sizeof bad[0]; k++)
+    CHECK(!parse_units(bad[k], e), "parse_units accepts '%s'", bad[k]);
+}
+
+/* The flags against what the calls do: int32 fields read by get_field_i32
+ * only, state fields readable before any pass, density-pass fields after
+ * the density pass, force-pass fields after the force pass, and
+ * disph_set_field accepting exactly the settable ones (for inactive
+ * particles). */
+static void test_field_flags(void) {
+  static double pos[3 * N], vel[3 * N], m[N], u[N], h[N], z[N];
+  tu_wavy_lattice(SIDE, pos, vel, m, u, h);
+  disph_ctx *c = disph_ctx_create();
+  disph_ctx_set_param(c, DISPH_PARAM_DIM, 2);
+  disph_ctx_set_param(c, DISPH_PARAM_SCHEME, DISPH_SCHEME_GDISPH);
+  disph_ctx_set_param(c, DISPH_PARAM_PERIODIC_X, 1);
+  disph_ctx_set_param(c, DISPH_PARAM_PERIODIC_Y, 1);
+  disph_ctx_set_param(c, DISPH_PARAM_AV_SWITCH, DISPH_AV_SWITCH_MORRIS);
+  CHECK(disph_set_particles(c, N, pos, vel, m, u, h) == DISPH_OK, "set_particles");
+  for (int i = 0; i < N; i++) z[i] = 0.1 + 0.01 * i;
+  CHECK(disph_set_field(c, DISPH_FIELD_Z, N, z) == DISPH_OK, "set z: %s", disph_ctx_last_error(c));
+  const int nf = nfields();
+  double *val[64] = {0};
+  int32_t *ival[64] = {0};
+  for (int stage = 0; stage < 3; stage++) {
+    if (stage == 1) CHECK(disph_compute_density(c) == DISPH_OK, "density");
+    if (stage == 2) CHECK(disph_compute_forces(c) == DISPH_OK, "forces");
+    for (int f = 0; f < nf; f++) {
+      const int fl = disph_field_flags(f), nc = disph_field_components(f);
+      double *buf = malloc((size_t)N * nc * sizeof *buf);
+      int32_t ib[N];
+      const int rd = disph_get_field(c, f, N, buf), ri = disph_get_field_i32(c, f, N, ib);
+      if (fl & DISPH_FIELD_BIT_INT32) {
+        CHECK(ri == DISPH_OK && rd == DISPH_ERR_INVALID_ARG, "%s (int32): i32 %d, double %d",
+              disph_field_name(f), ri, rd);
+        if (stage == 2) ival[f] = malloc(sizeof ib), memcpy(ival[f], ib, sizeof ib);
+      } else {
+        const int want = (fl & DISPH_FIELD_BIT_FORCE)     ? stage >= 2
+                         : (fl & DISPH_FIELD_BIT_DENSITY) ? stage >= 1
+                                                          : 1;
+        CHECK(ri == DISPH_ERR_INVALID_ARG, "%s (double) read as int32", disph_field_name(f));
+        CHECK((rd == DISPH_OK) == want && (rd == DISPH_OK || rd == DISPH_ERR_STATE),
+              "%s (flags %d) after %s: get_field %d", disph_field_name(f), fl,
+              stage == 0 ? "no pass" : stage == 1 ? "the density pass" : "the force pass", rd);
+      }
+      if (stage == 2 && rd == DISPH_OK) val[f] = buf;
+      else free(buf);
+    }
+  }
+  /* set every field back to its own values, for the inactive particles */
+  size_t act[N / 2];
+  for (size_t i = 0; i < N / 2; i++) act[i] = 2 * i;
+  CHECK(disph_set_active(c, N / 2, act) == DISPH_OK, "set_active");
+  for (int f = 0; f < nf; f++) {
+    const int fl = disph_field_flags(f);
+    const int rc = (fl & DISPH_FIELD_BIT_INT32) ? disph_set_field_i32(c, f, N, ival[f])
+                                                : disph_set_field(c, f, N, val[f]);
+    const int want = (fl & DISPH_FIELD_BIT_SETTABLE) ? DISPH_OK : DISPH_ERR_INVALID_ARG;
+    CHECK(rc == want, "set_field(%s), flags %d: %d (%s)", disph_field_name(f), fl, rc,
+          disph_ctx_last_error(c));
+    free(val[f]), free(ival[f]);
+  }
+  disph_ctx_free(c);
+}
+
 int main(void) {
+  test_field_table();
+  test_field_flags();
   test_param_table();
   test_param_invalidation();
   test_param_kept_results();

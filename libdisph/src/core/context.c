@@ -234,6 +234,66 @@ DISPH_API int disph_field_components(int field) {
   return FIELD_NC[field];
 }
 
+/* The metadata rows of fields.h, in id order from 0 without a gap (row k
+ * has id k), one per field. */
+DISPH_STATIC_ASSERT(DISPH_N_META == DISPH_NFIELD, field_meta_count);
+#define META_AT(id, units, snap, output, desc) field_meta_at_##id,
+enum { DISPH_FIELD_META(META_AT) field_meta_end };
+#undef META_AT
+#define META_IN_ORDER(id, units, snap, output, desc) \
+  DISPH_STATIC_ASSERT((int)field_meta_at_##id == (int)(id), field_meta_row_##id);
+DISPH_FIELD_META(META_IN_ORDER)
+#undef META_IN_ORDER
+
+typedef struct field_meta {
+  const char *units, *snapshot, *description;
+  int output;
+} field_meta;
+enum { META_OUTPUT = 1, META_NOOUTPUT = 0 };
+#define META_ROW(id, units, snap, output, desc) [id] = {units, snap, desc, META_##output},
+static const field_meta FIELD_META[DISPH_NFIELD] = {DISPH_FIELD_META(META_ROW)};
+#undef META_ROW
+
+/* The other bits of disph_field_flags, from the storage rows: vector,
+ * int32, settable (what disph_set_field's check accepts), made by the
+ * density or the force pass. */
+enum {
+  BITS_KIND_STATE = 0,
+  BITS_KIND_DENS = DISPH_FIELD_BIT_DENSITY,
+  BITS_KIND_FORCE = DISPH_FIELD_BIT_FORCE,
+  BITS_CHECK_NOSET = 0,
+  BITS_CHECK_FINITE = DISPH_FIELD_BIT_SETTABLE,
+  BITS_CHECK_POSITIVE = DISPH_FIELD_BIT_SETTABLE,
+  BITS_CHECK_POSITION = DISPH_FIELD_BIT_SETTABLE
+};
+#define BITS_D(m, nc, id, name, kind, check, need, fill) \
+  [id] = ((nc) == 3 ? DISPH_FIELD_BIT_VECTOR : 0) | BITS_KIND_##kind | BITS_CHECK_##check,
+#define BITS_I(m, id, name, kind) \
+  [id] = DISPH_FIELD_BIT_INT32 | DISPH_FIELD_BIT_SETTABLE | BITS_KIND_##kind,
+static const int FIELD_BITS[DISPH_NFIELD] = {DISPH_PUBLIC_DOUBLE_ARRAYS(BITS_D)
+                                                 DISPH_INT_ARRAYS(BITS_I)};
+#undef BITS_D
+#undef BITS_I
+
+static int field_valid(int field) { return field >= 0 && field < DISPH_NFIELD; }
+
+DISPH_API const char *disph_field_units(int field) {
+  return field_valid(field) ? FIELD_META[field].units : NULL;
+}
+
+DISPH_API const char *disph_field_description(int field) {
+  return field_valid(field) ? FIELD_META[field].description : NULL;
+}
+
+DISPH_API const char *disph_field_snapshot_name(int field) {
+  return field_valid(field) && FIELD_META[field].output ? FIELD_META[field].snapshot : NULL;
+}
+
+DISPH_API int disph_field_flags(int field) {
+  if (!field_valid(field)) return -1;
+  return FIELD_BITS[field] | (FIELD_META[field].output ? DISPH_FIELD_BIT_OUTPUT : 0);
+}
+
 DISPH_API const char *disph_status_string(int code) {
   switch (code) {
   case DISPH_OK: return "ok";

@@ -356,6 +356,9 @@ enum disph_stat {
 /* Material 0 is IDEAL with gamma = DISPH_PARAM_GAMMA until set otherwise.   */
 /* SSPH, GDISPH and DISPH_EOS use any EOS; DISPH (zeta = 1, P = (g-1) q) is   */
 /* the ideal-gas formulation and refuses other materials.                    */
+/* Numbering (append-only): the built-in EOS are 0-3 and, from 0.4 on, 5 and  */
+/* up; 4 is DISPH_EOS_CALLBACK, a special id that stays 4 and is never a      */
+/* built-in (disph_eos_name gives NULL for an id that is neither).            */
 enum disph_eos {
   DISPH_EOS_IDEAL = 0,
   DISPH_EOS_ISOTHERMAL = 1,
@@ -781,6 +784,13 @@ DISPH_API int disph_field_flags(int field);
  *  switch to or from DISPH_EOS only (Z holds another quantity there).
  *  Since 0.4 */
 DISPH_API int disph_param_invalidates(int param);
+/** disph_eos_param_name() : the name of parameter k (0 .. nparams - 1) of
+ *  EOS `eos` (enum disph_eos), in the order disph_ctx_set_material takes
+ *  them: IDEAL "gamma"; ISOTHERMAL "cs"; STIFFENED "gamma", "p_inf";
+ *  TILLOTSON "rho0", "a", "b", "A", "B", "u0", "u_iv", "u_cv", "alpha",
+ *  "beta" (case matters); NULL for an unknown eos or k (CALLBACK has no
+ *  parameters).  Since 0.4 */
+DISPH_API const char *disph_eos_param_name(int eos, int k);
 
 /* DISPH_CDEF_END */
 

@@ -9,7 +9,9 @@
  *    (seen through the public calls: get_field's DISPH_ERR_STATE, the
  *    validity word of a STATE record, a compute call refused until
  *    disph_set_particles), SCHEME's rule for Z included; what it leaves
- *    current is what a context set up with the new value computes. */
+ *    current is what a context set up with the new value computes;
+ *  - the EOS: the callback keeps id 4, every built-in's parameters are
+ *    named (uniquely) and each name is the parameter of the EOS's formula. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -107,7 +109,8 @@ static void test_param_table(void) {
 /* every parameter, changed on a context whose results are all current,
  * makes stale exactly what the table says */
 static void test_param_invalidation(void) {
-  const unsigned word = DISPH_STALE_DENSITY | DISPH_STALE_FORCES | DISPH_STALE_Z | DISPH_STALE_ALPHA;
+  const unsigned word =
+      DISPH_STALE_DENSITY | DISPH_STALE_FORCES | DISPH_STALE_Z | DISPH_STALE_ALPHA;
   for (int id = 1; id < nparams(); id++) {
     disph_ctx *c = current_ctx(DISPH_SCHEME_GDISPH);
     CHECK(current(c) == word, "set-up for %s: not everything current", disph_param_name(id));
@@ -415,6 +418,112 @@ static void test_field_flags(void) {
   disph_ctx_free(c);
 }
 
+/* ---- equations of state ------------------------------------------------ */
+
+/* the callback keeps its id whatever built-ins are added */
+typedef char callback_id_is_4[(DISPH_EOS_CALLBACK == 4) ? 1 : -1];
+
+/* k of parameter `name` of eos, or -1 */
+static int eos_param(int eos, const char *name) {
+  for (int k = 0; k < disph_eos_nparams(eos); k++)
+    if (disph_eos_param_name(eos, k) && !strcmp(disph_eos_param_name(eos, k), name)) return k;
+  return -1;
+}
+
+/* P of material 1 = eos with parameters given by name, at (rho, u) */
+static double eos_P(int eos, int np, const char *const *names, const double *vals, double rho,
+                    double u) {
+  double par[DISPH_EOS_MAX_PARAMS], P = NAN, cs = NAN;
+  CHECK(disph_eos_nparams(eos) == np, "%s: %d parameters, want %d", disph_eos_name(eos),
+        disph_eos_nparams(eos), np);
+  for (int i = 0; i < np; i++) {
+    const int k = eos_param(eos, names[i]);
+    CHECK(k >= 0, "%s has no parameter %s", disph_eos_name(eos), names[i]);
+    if (k >= 0) par[k] = vals[i];
+  }
+  disph_ctx *c = disph_ctx_create();
+  CHECK(disph_ctx_set_material(c, 1, eos, par, np) == DISPH_OK, "set_material(%s): %s",
+        disph_eos_name(eos), disph_ctx_last_error(c));
+  CHECK(disph_eos_eval(c, 1, 1, &rho, &u, &P, &cs, NULL, NULL) == DISPH_OK, "eval(%s): %s",
+        disph_eos_name(eos), disph_ctx_last_error(c));
+  disph_ctx_free(c);
+  return P;
+}
+
+static void test_eos_table(void) {
+  int nbuiltin = 0;
+  for (int eos = -1; eos < 32; eos++) {
+    const char *nm = disph_eos_name(eos);
+    const int np = disph_eos_nparams(eos);
+    if (!nm) {
+      CHECK(np == -1 && !disph_eos_param_name(eos, 0), "eos %d: unnamed, %d parameters", eos, np);
+      continue;
+    }
+    CHECK(np >= 0 && np <= DISPH_EOS_MAX_PARAMS, "%s: %d parameters", nm, np);
+    if (eos != DISPH_EOS_CALLBACK) nbuiltin++;
+    for (int k = 0; k < np; k++) {
+      const char *pk = disph_eos_param_name(eos, k);
+      CHECK(pk && pk[0], "%s: parameter %d unnamed", nm, k);
+      for (int j = 0; j < k && pk; j++)
+        CHECK(strcmp(pk, disph_eos_param_name(eos, j)), "%s: two parameters %s", nm, pk);
+    }
+    CHECK(!disph_eos_param_name(eos, np) && !disph_eos_param_name(eos, -1),
+          "%s: a parameter name outside 0 .. %d", nm, np - 1);
+  }
+  CHECK(nbuiltin == 4, "%d built-in EOS", nbuiltin);
+  const char *cb = disph_eos_name(DISPH_EOS_CALLBACK);
+  CHECK(cb && !strcmp(cb, "callback") && disph_eos_nparams(DISPH_EOS_CALLBACK) == 0,
+        "the callback id");
+  disph_ctx *c = disph_ctx_create();
+  CHECK(disph_ctx_set_material(c, 1, DISPH_EOS_CALLBACK, NULL, 0) == DISPH_ERR_PARAM,
+        "the callback id taken as a built-in");
+  disph_ctx_free(c);
+  /* each name is the parameter it says: P by the EOS's formula */
+  const double rho = 1.3, u = 2.1;
+  {
+    static const char *const n[] = {"gamma"};
+    const double v[] = {1.4};
+    CHECK(rel_err(eos_P(DISPH_EOS_IDEAL, 1, n, v, rho, u), 0.4 * rho * u, 0.4 * rho * u) < 1e-14,
+          "ideal: P by name");
+  }
+  {
+    static const char *const n[] = {"cs"};
+    const double v[] = {0.7};
+    CHECK(rel_err(eos_P(DISPH_EOS_ISOTHERMAL, 1, n, v, rho, u), 0.49 * rho, 0.49 * rho) < 1e-14,
+          "isothermal: P by name");
+  }
+  {
+    static const char *const n[] = {"p_inf", "gamma"};
+    const double v[] = {0.3, 4.4}, want = 3.4 * rho * u - 4.4 * 0.3;
+    CHECK(rel_err(eos_P(DISPH_EOS_STIFFENED, 2, n, v, rho, u), want, want) < 1e-14,
+          "stiffened: P by name");
+  }
+  /* Tillotson (granite, Melosh 1989, with B and beta changed so that no two
+   * parameters are equal), given by name in another order: the compressed,
+   * the expanded hot and the hybrid state by the formulas */
+  static const char *const tn[] = {"beta", "alpha", "u_cv", "u_iv", "u0",
+                                   "B",    "A",     "b",    "a",    "rho0"};
+  const double tv[] = {3, 5, 1.8e7, 3.5e6, 1.6e7, 1.2e10, 1.8e10, 1.3, 0.5, 2680};
+  const double rho0 = 2680, a = 0.5, b = 1.3, A = 1.8e10, B = 1.2e10, u0 = 1.6e7, uiv = 3.5e6,
+               ucv = 1.8e7, alpha = 5, beta = 3;
+  const double r1 = 1.1 * rho0, u1 = 1e6, e1 = r1 / rho0, m1 = e1 - 1;
+  const double Pc1 = (a + b / (u1 / (u0 * e1 * e1) + 1)) * r1 * u1 + A * m1 + B * m1 * m1;
+  CHECK(rel_err(eos_P(DISPH_EOS_TILLOTSON, 10, tn, tv, r1, u1), Pc1, Pc1) < 1e-12,
+        "tillotson compressed: P by name");
+  const double r2 = 0.8 * rho0, e2 = r2 / rho0, m2 = e2 - 1, nu = 1 / e2 - 1;
+  const double Pe = a * r2 * 2 * ucv + (b * r2 * 2 * ucv / (2 * ucv / (u0 * e2 * e2) + 1) +
+                                        A * m2 * exp(-beta * nu)) * exp(-alpha * nu * nu);
+  CHECK(rel_err(eos_P(DISPH_EOS_TILLOTSON, 10, tn, tv, r2, 2 * ucv), Pe, fabs(Pe)) < 1e-12,
+        "tillotson expanded: P by name");
+  const double u3 = 0.5 * (uiv + ucv), w = (u3 - uiv) / (ucv - uiv);
+  const double Pc3 = (a + b / (u3 / (u0 * e2 * e2) + 1)) * r2 * u3 + A * m2 + B * m2 * m2;
+  const double Pe3 = a * r2 * u3 + (b * r2 * u3 / (u3 / (u0 * e2 * e2) + 1) +
+                                    A * m2 * exp(-beta * nu)) * exp(-alpha * nu * nu);
+  const double Ph = w * Pe3 + (1 - w) * Pc3;
+  CHECK(rel_err(eos_P(DISPH_EOS_TILLOTSON, 10, tn, tv, r2, u3), Ph, fabs(Ph)) < 1e-12,
+        "tillotson hybrid: P by name");
+}
+
 int main(void) {
   test_field_table();
   test_field_flags();
@@ -422,5 +531,6 @@ int main(void) {
   test_param_invalidation();
   test_param_kept_results();
   test_param_particles();
+  test_eos_table();
   return TEST_SUMMARY("test_meta");
 }

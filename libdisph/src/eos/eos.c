@@ -3,7 +3,7 @@
  * A material is one row of ctx->mat_def: an EOS and its parameters; each
  * particle's DISPH_FIELD_MATERIAL selects its row.  The built-in EOS are one
  * file each (eos_ideal.c, eos_isothermal.c, eos_stiffened.c,
- * eos_tillotson.c), listed in EOS_TABLE below; a caller's EOS is a
+ * eos_tillotson.c), listed in DISPH_EOS_BUILTINS below; a caller's EOS is a
  * disph_eos_fn evaluated in batches, once per material and pass.  The
  * density pass of a formulation that uses an EOS computes rho, then
  * disph_eos_apply() gives P, cs and (for the formulations with an evolved
@@ -18,18 +18,41 @@
 #include "core/disph_internal.h"
 #include "eos_def.h"
 
-/* The built-in EOS by DISPH_EOS_* id (DISPH_EOS_CALLBACK is the last id). */
-static const disph_eos_def *const EOS_TABLE[] = {&disph_eos_ideal, &disph_eos_isothermal,
-                                                 &disph_eos_stiffened, &disph_eos_tillotson};
-enum { NBUILTIN = sizeof EOS_TABLE / sizeof EOS_TABLE[0], NEOS = NBUILTIN + 1 };
-DISPH_STATIC_ASSERT((int)NBUILTIN == (int)DISPH_EOS_CALLBACK, eos_table_matches_enum);
+/* The built-in EOS: X(DISPH_EOS_* id, the disph_eos_def of eos_<name>.c).
+ * Ids 0-3, then (4 being DISPH_EOS_CALLBACK, never a built-in) 5 and up. */
+#define DISPH_EOS_BUILTINS(X)                  \
+  X(DISPH_EOS_IDEAL, disph_eos_ideal)           \
+  X(DISPH_EOS_ISOTHERMAL, disph_eos_isothermal) \
+  X(DISPH_EOS_STIFFENED, disph_eos_stiffened)   \
+  X(DISPH_EOS_TILLOTSON, disph_eos_tillotson)
+#define EOS_DECL(id, def) extern const disph_eos_def def;
+#define EOS_NOT_CALLBACK(id, def) DISPH_STATIC_ASSERT((int)(id) != (int)DISPH_EOS_CALLBACK, def);
+#define EOS_ROW(id, def) [id] = &def,
+DISPH_EOS_BUILTINS(EOS_DECL)
+DISPH_EOS_BUILTINS(EOS_NOT_CALLBACK)
+/* by id; NULL at DISPH_EOS_CALLBACK (and at any id without a built-in) */
+static const disph_eos_def *const EOS_TABLE[] = {DISPH_EOS_BUILTINS(EOS_ROW)};
+#undef EOS_DECL
+#undef EOS_NOT_CALLBACK
+#undef EOS_ROW
+enum { NTABLE = sizeof EOS_TABLE / sizeof EOS_TABLE[0] };
+
+/* the built-in EOS of id eos, or NULL (the callback, an unknown id) */
+static const disph_eos_def *builtin(int eos) {
+  return eos >= 0 && eos < NTABLE ? EOS_TABLE[eos] : NULL;
+}
 
 DISPH_API int disph_eos_nparams(int eos) {
-  return eos >= 0 && eos < NBUILTIN ? EOS_TABLE[eos]->nparams : eos == DISPH_EOS_CALLBACK ? 0 : -1;
+  const disph_eos_def *d = builtin(eos);
+  return d ? d->nparams : eos == DISPH_EOS_CALLBACK ? 0 : -1;
 }
 DISPH_API const char *disph_eos_name(int eos) {
-  return eos >= 0 && eos < NBUILTIN ? EOS_TABLE[eos]->name
-                                    : eos == DISPH_EOS_CALLBACK ? "callback" : NULL;
+  const disph_eos_def *d = builtin(eos);
+  return d ? d->name : eos == DISPH_EOS_CALLBACK ? "callback" : NULL;
+}
+DISPH_API const char *disph_eos_param_name(int eos, int k) {
+  const disph_eos_def *d = builtin(eos);
+  return d && k >= 0 && k < d->nparams ? d->param_names[k] : NULL;
 }
 
 /* Tillotson parameters, SI: rho0 [kg/m^3], a, b, A [Pa], B [Pa], u0 [J/kg],
@@ -70,12 +93,12 @@ DISPH_API int disph_ctx_set_material(disph_ctx *ctx, int material, int eos, cons
                                      int nparams) {
   if (!ctx) return DISPH_ERR_INVALID_ARG;
   if (material < 0 || material >= DISPH_MAX_MATERIALS) return bad_material(ctx, material);
-  if (eos < 0 || eos >= NEOS || eos == DISPH_EOS_CALLBACK)
+  const disph_eos_def *def = builtin(eos);
+  if (!def)
     return disph_ctx_seterr(ctx, DISPH_ERR_PARAM,
                             "eos %d is not a built-in EOS (callbacks: "
                             "disph_ctx_set_material_callback)",
                             eos);
-  const disph_eos_def *def = EOS_TABLE[eos];
   if (nparams != def->nparams)
     return disph_ctx_seterr(ctx, DISPH_ERR_PARAM, "eos %s takes %d parameters, got %d",
                             def->name, def->nparams, nparams);

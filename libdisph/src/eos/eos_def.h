@@ -1,5 +1,7 @@
 /* eos_def.h -- one equation of state (internal): eos_<name>.c each define
- * one disph_eos_def, listed in eos.c's table. */
+ * one disph_eos_def disph_eos_<name>, listed by its DISPH_EOS_* id in eos.c's
+ * DISPH_EOS_BUILTINS.  A new EOS is that file, that row and its enum value
+ * (disph.h, from 5 up: 4 is DISPH_EOS_CALLBACK). */
 #ifndef DISPH_EOS_DEF_H
 #define DISPH_EOS_DEF_H
 
@@ -17,9 +19,8 @@ typedef struct disph_eos_def {
   /* u dP/du = rho dP/drho = P identically (the ideal gas): the weight
    * exponents are exactly 1 */
   int log_derivs_one;
+  /* the names of the nparams parameters, in order (disph_eos_param_name) */
+  const char *const *param_names;
 } disph_eos_def;
-
-extern const disph_eos_def disph_eos_ideal, disph_eos_isothermal, disph_eos_stiffened,
-    disph_eos_tillotson;
 
 #endif

@@ -15,4 +15,5 @@ static void ideal_eval(const double *p, double rho, double u, double *P, double 
   *dPdu = (g - 1.0) * rho;
 }
 
-const disph_eos_def disph_eos_ideal = {"ideal", 1, ideal_check, ideal_eval, 1};
+static const char *const IDEAL_PARAMS[] = {"gamma"};
+const disph_eos_def disph_eos_ideal = {"ideal", 1, ideal_check, ideal_eval, 1, IDEAL_PARAMS};

@@ -15,4 +15,5 @@ static void iso_eval(const double *p, double rho, double u, double *P, double *c
   *dPdu = 0.0;
 }
 
-const disph_eos_def disph_eos_isothermal = {"isothermal", 1, iso_check, iso_eval, 0};
+static const char *const ISO_PARAMS[] = {"cs"};
+const disph_eos_def disph_eos_isothermal = {"isothermal", 1, iso_check, iso_eval, 0, ISO_PARAMS};

@@ -18,4 +18,6 @@ static void stiff_eval(const double *p, double rho, double u, double *P, double 
   *c2 = g * (*P + pinf) / rho;
 }
 
-const disph_eos_def disph_eos_stiffened = {"stiffened", 2, stiff_check, stiff_eval, 0};
+static const char *const STIFF_PARAMS[] = {"gamma", "p_inf"};
+const disph_eos_def disph_eos_stiffened = {"stiffened", 2, stiff_check, stiff_eval, 0,
+                                           STIFF_PARAMS};

@@ -65,4 +65,7 @@ static void till_eval(const double *p, double rho, double u, double *P, double *
   *c2 = c > cmin ? c : cmin;
 }
 
-const disph_eos_def disph_eos_tillotson = {"tillotson", 10, till_check, till_eval, 0};
+static const char *const TILL_PARAMS[] = {"rho0", "a",    "b",    "A",     "B",
+                                          "u0",   "u_iv", "u_cv", "alpha", "beta"};
+const disph_eos_def disph_eos_tillotson = {"tillotson", 10, till_check, till_eval, 0,
+                                           TILL_PARAMS};

@@ -276,13 +276,13 @@ int disph_cells_build(disph_ctx *ctx) {
   return rc;
 }
 
-static int cells_build(disph_ctx *ctx) {
+/* The keys' extent on each axis: the periodic box, or the particles' range. */
+static void key_extent(const disph_ctx *ctx, keyspec *ks, int nt) {
   const size_t n = ctx->n;
   const int dim = ctx->dim;
-  const int nt = DISPH_PAR_THREADS(ctx, n);
-  keyspec ks;
-  ks.dim = dim;
-  for (int d = 0; d < 3; d++) ks.lo[d] = ks.scale[d] = 0, ks.half[d] = 1.0;
+  (void)nt; /* unused without OpenMP */
+  ks->dim = dim;
+  for (int d = 0; d < 3; d++) ks->lo[d] = ks->scale[d] = 0, ks->half[d] = 1.0;
   for (int d = 0; d < dim; d++) {
     double a, b;
     if (ctx->periodic[d]) {
@@ -300,48 +300,25 @@ static int cells_build(disph_ctx *ctx) {
       a = mn;
       b = mx;
     }
-    ks.lo[d] = a;
-    ks.scale[d] = b > a ? (double)(1u << KEY_BITS) / (b - a) : 0.0;
+    ks->lo[d] = a;
+    ks->scale[d] = b > a ? (double)(1u << KEY_BITS) / (b - a) : 0.0;
     if (b > a && !isfinite(b - a)) { /* the extent overflows: key the halves */
-      ks.half[d] = 0.5;
-      ks.scale[d] = (double)(1u << KEY_BITS) / (0.5 * b - 0.5 * a);
+      ks->half[d] = 0.5;
+      ks->scale[d] = (double)(1u << KEY_BITS) / (0.5 * b - 0.5 * a);
     }
   }
-  /* Results follow the particles through the re-sort only if some of them
-   * will survive the next pass (an active subset or caller-set ghost
-   * values); otherwise every result is recomputed (below). */
-  const int keep = ctx->nactive > 0;
-  /* 28 bytes a particle of scratch: the keys, 2 doubles a particle that
-   * first hold the sort's second key and index arrays, then the re-sort's
-   * scratch (below), and the permutation.  When no result is kept, ACC (3
-   * doubles a particle: the keys and the 2 doubles) and DUDT (the
-   * permutation) hold it: they do not move, the next force pass overwrites
-   * them, and nothing reads them before (so the sort adds nothing to the
-   * step's peak memory).  Otherwise the context's pass buffer (kept between
-   * calls) holds it. */
-  uint64_t *key;
-  double *scr;
-  int *perm;
-  if (!keep && ctx->acc && ctx->dudt) {
-    disph_invalidate(ctx, DISPH_STALE_FORCES); /* from here, whatever happens */
-    key = (uint64_t *)ctx->acc, scr = ctx->acc + n, perm = (int *)ctx->dudt;
-  } else {
-    key = disph_ws_take(ctx, DISPH_WS_PASS, n * (3 * sizeof(double) + sizeof(int)));
-    if (!key) return disph_ctx_seterr(ctx, DISPH_ERR_NOMEM, "out of memory sorting particles (n = %zu)", n);
-    scr = (double *)(key + n);
-    perm = (int *)(scr + 2 * n);
-  }
-  const int bits = KEY_BITS * dim;
-  if (sorted_keys(ctx, &ks, key, perm, (uint64_t *)scr, (int *)(scr + n), n, bits, nt))
-    return disph_ctx_seterr(ctx, DISPH_ERR_NOMEM, "out of memory sorting particles (n = %zu)", n);
-  /* Apply the permutation (perm maps new -> old internal index) to the
-   * particle state, and to the results if kept (they are not worth moving
-   * otherwise).  The
-   * arrays are gathered into one scratch buffer (2 doubles a particle) and
-   * copied back, two components at a time: the re-sort holds that much
-   * extra memory, not a second copy of the state.  The
-   * scratch is allocated before anything moves, so that running out of
-   * memory leaves the state as it was. */
+}
+
+/* The re-sort: apply the permutation (perm maps new -> old internal index)
+ * to the particle state, and to the results if kept (they are not worth
+ * moving otherwise).  The arrays are gathered into one scratch buffer scr
+ * (2 doubles a particle) and copied back, two components at a time: the
+ * re-sort holds that much extra memory, not a second copy of the state.  The
+ * scratch is allocated before anything moves (cells_build), so that running
+ * out of memory leaves the state as it was. */
+static void permute(disph_ctx *ctx, const int *perm, double *scr, int keep, int nt) {
+  const size_t n = ctx->n;
+  (void)nt; /* unused without OpenMP */
   /* every double array of the field table (fields.h): state always,
    * results only when kept */
 #define LIST_D(m, nc, id, name, kind, check, need, fill) {&ctx->m, nc, KIND_##kind == KIND_STATE},
@@ -429,33 +406,69 @@ static int cells_build(disph_ctx *ctx) {
     }
   }
 #undef MOVES
-  if (!keep) disph_invalidate(ctx, DISPH_STALE_DENSITY);
-  int rc;
+}
 
-  disph_tree *t = &ctx->tree;
-  t->ncells = 0;
-  rc = build(t, key, 0, (int)n, bits - 1) < 0 ? -1 : 0;
-  if (rc == 0) {
-    free(t->groups);
-    t->groups = disph_malloc((size_t)t->ncells * sizeof *t->groups);
-    if (!t->groups) rc = -1;
-    else {
-      /* Groups: the largest cells with at most DISPH_GROUP_SIZE particles. */
-      int stack[128], sp = 0;
-      t->ngroups = 0;
-      stack[sp++] = 0;
-      while (sp) {
-        const disph_cell *c = &t->cells[stack[--sp]];
-        if (c->count <= DISPH_GROUP_SIZE || c->left < 0) {
-          t->groups[t->ngroups++] = (int)(c - t->cells);
-        } else {
-          stack[sp++] = c->right;
-          stack[sp++] = c->left;
-        }
-      }
+/* The groups the pair loops run over: the largest cells with at most
+ * DISPH_GROUP_SIZE particles (or leaves), in curve order; -1 when out of
+ * memory. */
+static int make_groups(disph_tree *t) {
+  free(t->groups);
+  t->groups = disph_malloc((size_t)t->ncells * sizeof *t->groups);
+  if (!t->groups) return -1;
+  int stack[128], sp = 0;
+  t->ngroups = 0;
+  stack[sp++] = 0;
+  while (sp) {
+    const disph_cell *c = &t->cells[stack[--sp]];
+    if (c->count <= DISPH_GROUP_SIZE || c->left < 0) {
+      t->groups[t->ngroups++] = (int)(c - t->cells);
+    } else {
+      stack[sp++] = c->right;
+      stack[sp++] = c->left;
     }
   }
-  if (rc != 0) return disph_ctx_seterr(ctx, DISPH_ERR_NOMEM, "out of memory building cells");
+  return 0;
+}
+
+static int cells_build(disph_ctx *ctx) {
+  const size_t n = ctx->n;
+  const int dim = ctx->dim;
+  const int nt = DISPH_PAR_THREADS(ctx, n);
+  keyspec ks;
+  key_extent(ctx, &ks, nt);
+  /* Results follow the particles through the re-sort only if some of them
+   * will survive the next pass (an active subset or caller-set ghost
+   * values); otherwise every result is recomputed (below). */
+  const int keep = ctx->nactive > 0;
+  /* 28 bytes a particle of scratch: the keys, 2 doubles a particle that
+   * first hold the sort's second key and index arrays, then the re-sort's
+   * scratch (below), and the permutation.  When no result is kept, ACC (3
+   * doubles a particle: the keys and the 2 doubles) and DUDT (the
+   * permutation) hold it: they do not move, the next force pass overwrites
+   * them, and nothing reads them before (so the sort adds nothing to the
+   * step's peak memory).  Otherwise the context's pass buffer (kept between
+   * calls) holds it. */
+  uint64_t *key;
+  double *scr;
+  int *perm;
+  if (!keep && ctx->acc && ctx->dudt) {
+    disph_invalidate(ctx, DISPH_STALE_FORCES); /* from here, whatever happens */
+    key = (uint64_t *)ctx->acc, scr = ctx->acc + n, perm = (int *)ctx->dudt;
+  } else {
+    key = disph_ws_take(ctx, DISPH_WS_PASS, n * (3 * sizeof(double) + sizeof(int)));
+    if (!key) return disph_ctx_seterr(ctx, DISPH_ERR_NOMEM, "out of memory sorting particles (n = %zu)", n);
+    scr = (double *)(key + n);
+    perm = (int *)(scr + 2 * n);
+  }
+  const int bits = KEY_BITS * dim;
+  if (sorted_keys(ctx, &ks, key, perm, (uint64_t *)scr, (int *)(scr + n), n, bits, nt))
+    return disph_ctx_seterr(ctx, DISPH_ERR_NOMEM, "out of memory sorting particles (n = %zu)", n);
+  permute(ctx, perm, scr, keep, nt);
+  if (!keep) disph_invalidate(ctx, DISPH_STALE_DENSITY);
+  disph_tree *t = &ctx->tree;
+  t->ncells = 0;
+  if (build(t, key, 0, (int)n, bits - 1) < 0 || make_groups(t))
+    return disph_ctx_seterr(ctx, DISPH_ERR_NOMEM, "out of memory building cells");
   update_boxes(ctx, 1);
   return DISPH_OK;
 }

@@ -356,6 +356,9 @@ enum disph_stat {
 /* Material 0 is IDEAL with gamma = DISPH_PARAM_GAMMA until set otherwise.   */
 /* SSPH, GDISPH and DISPH_EOS use any EOS; DISPH (zeta = 1, P = (g-1) q) is   */
 /* the ideal-gas formulation and refuses other materials.                    */
+/* Numbering (append-only): the built-in EOS are 0-3 and, from 0.4 on, 5 and  */
+/* up; 4 is DISPH_EOS_CALLBACK, a special id that stays 4 and is never a      */
+/* built-in (disph_eos_name gives NULL for an id that is neither).            */
 enum disph_eos {
   DISPH_EOS_IDEAL = 0,
   DISPH_EOS_ISOTHERMAL = 1,
@@ -469,7 +472,8 @@ DISPH_API void disph_ctx_free(disph_ctx *ctx);
  *  Returns DISPH_ERR_PARAM for an unknown id or a value outside
  *  disph_param_bounds() (or not whole for an integer parameter); the old value
  *  is kept.  A change invalidates what depends on it (reading it gives
- *  DISPH_ERR_STATE until recomputed): CFL, AV_ALPHA, AV_BETA and EXT_ACC_*
+ *  DISPH_ERR_STATE until recomputed; disph_param_invalidates() gives it per
+ *  parameter since 0.4): CFL, AV_ALPHA, AV_BETA and EXT_ACC_*
  *  invalidate the force-pass fields; C_FORCE, C_ENERGY, U_FLOOR, NUM_THREADS,
  *  AV_ALPHA_MIN/MAX, AV_DECAY, DT_MIN, DT_STALL, TIMESTEPS and
  *  TIMESTEP_LIMITER invalidate nothing; every other parameter invalidates the
@@ -724,6 +728,70 @@ DISPH_API int disph_ghost_record_offset(const disph_ctx *ctx, int pass, int fiel
  *  default).  Kept by disph_set_particles and disph_checkpoint_load.
  *  Since 0.3 */
 DISPH_API int disph_ctx_set_exchange(disph_ctx *ctx, disph_exchange_fn fn, void *user);
+
+/* ---- Metadata: fields, parameters, equations of state  Since 0.4 -------- */
+/* The library's own tables answer these queries, so that a binding, a      */
+/* snapshot writer or a manual need not copy them.  They take no context    */
+/* (thread-safe).                                                           */
+/*                                                                          */
+/* Units are dimension strings (the library converts nothing): the factors  */
+/* M (mass), L (length) and T (time) in that order, each present only with  */
+/* a nonzero integer exponent e, written "X" for e = 1 and "X^e" otherwise, */
+/* separated by one space: velocity "L T^-1", pressure "M L^-1 T^-2"; "1"   */
+/* for a dimensionless field, "" for one whose dimension depends on the     */
+/* configuration (Z: pressure^zeta L^3, zeta = 1 for DISPH_EOS; GRADH_G:    */
+/* the formulation's weight, m, m u or Z).                                  */
+enum disph_field_bit {            /* disph_field_flags()                     */
+  DISPH_FIELD_BIT_OUTPUT = 1,     /* written to snapshots (it has a snapshot name) */
+  DISPH_FIELD_BIT_INT32 = 2,      /* int32 (disph_get_field_i32), else double */
+  DISPH_FIELD_BIT_VECTOR = 4,     /* (n,3), else (n)                         */
+  DISPH_FIELD_BIT_SETTABLE = 8,   /* disph_set_field / _i32 accept it (a      */
+                                  /* density-pass output for inactive         */
+                                  /* particles only)                          */
+  DISPH_FIELD_BIT_DENSITY = 16,   /* made by the density pass                 */
+  DISPH_FIELD_BIT_FORCE = 32      /* made by the force pass (neither: state)  */
+};
+/* What a change makes stale (disph_param_invalidates); bits 0-3 are also   */
+/* those of the validity word of a DISPH_GHOST_STATE record.                */
+enum disph_stale {
+  DISPH_STALE_DENSITY = 1,   /* the density-pass fields (DISPH_ERR_STATE until computed) */
+  DISPH_STALE_FORCES = 2,    /* the force-pass fields                                  */
+  DISPH_STALE_Z = 4,         /* Z: the next density pass starts it again               */
+  DISPH_STALE_ALPHA = 8,     /* alpha: starts again (AV_ALPHA, or AV_ALPHA_MIN)        */
+  DISPH_STALE_PARTICLES = 16 /* the compute calls give DISPH_ERR_STATE until           */
+                             /* disph_set_particles() (DIM, the periodicity of an axis */
+                             /* in use, the box of a periodic one)                     */
+};
+/** disph_field_units() : the dimension string of a field (see above); NULL
+ *  for an unknown id.  Since 0.4 */
+DISPH_API const char *disph_field_units(int field);
+/** disph_field_description() : one line on what the field holds, for
+ *  snapshot attributes and manuals; NULL for an unknown id.  Since 0.4 */
+DISPH_API const char *disph_field_description(int field);
+/** disph_field_snapshot_name() : the dataset name of the field in a
+ *  SWIFT-layout snapshot ("Coordinates", "Velocities", "Masses",
+ *  "InternalEnergies", "Densities", ...; the library's own fields
+ *  "DisphSmoothingLengths" (h, support 2h: SWIFT's "SmoothingLengths" is
+ *  2h / gamma_K, which a writer derives), "ViscosityParameters",
+ *  "MaterialIDs", ...), unique among the fields; NULL for an unknown id or
+ *  a field not written to snapshots.  Since 0.4 */
+DISPH_API const char *disph_field_snapshot_name(int field);
+/** disph_field_flags() : the enum disph_field_bit bits of a field, -1 for an
+ *  unknown id.  Since 0.4 */
+DISPH_API int disph_field_flags(int field);
+/** disph_param_invalidates() : the enum disph_stale bits of what a change
+ *  of parameter `param` makes stale (disph_ctx_set_param; DENSITY always
+ *  with FORCES), 0 for none, -1 for an unknown id.  SCHEME gives Z for a
+ *  switch to or from DISPH_EOS only (Z holds another quantity there).
+ *  Since 0.4 */
+DISPH_API int disph_param_invalidates(int param);
+/** disph_eos_param_name() : the name of parameter k (0 .. nparams - 1) of
+ *  EOS `eos` (enum disph_eos), in the order disph_ctx_set_material takes
+ *  them: IDEAL "gamma"; ISOTHERMAL "cs"; STIFFENED "gamma", "p_inf";
+ *  TILLOTSON "rho0", "a", "b", "A", "B", "u0", "u_iv", "u_cv", "alpha",
+ *  "beta" (case matters); NULL for an unknown eos or k (CALLBACK has no
+ *  parameters).  Since 0.4 */
+DISPH_API const char *disph_eos_param_name(int eos, int k);
 
 /* DISPH_CDEF_END */
 

@@ -26,7 +26,7 @@ static int check_ready(disph_ctx *ctx) {
   if (ctx->tree_stale) { /* an earlier rebuild ran out of memory */
     const int rc = disph_cells_build(ctx);
     if (rc) return rc;
-    ctx->have_density = ctx->have_forces = 0;
+    disph_invalidate(ctx, DISPH_STALE_DENSITY);
   }
   /* the optional arrays (fields.h) that the parameters now call for */
   return disph_fields_ensure(ctx);
@@ -39,8 +39,8 @@ DISPH_API int disph_compute_density(disph_ctx *ctx) {
   rc = disph_density_run(ctx, 1);
   ctx->lib_seconds += disph_wall_seconds() - t0;
   if (rc) return rc;
-  ctx->have_density = 1;
-  ctx->have_forces = 0;
+  disph_validate(ctx, DISPH_STALE_DENSITY);
+  disph_invalidate(ctx, DISPH_STALE_FORCES);
   disph_ctx_clear_error(ctx);
   return DISPH_OK;
 }
@@ -56,7 +56,7 @@ DISPH_API int disph_compute_forces(disph_ctx *ctx) {
   rc = disph_forces_run(ctx);
   ctx->lib_seconds += disph_wall_seconds() - t0;
   if (rc) return rc;
-  ctx->have_forces = 1;
+  disph_validate(ctx, DISPH_STALE_FORCES);
   disph_ctx_clear_error(ctx);
   return DISPH_OK;
 }

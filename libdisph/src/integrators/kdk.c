@@ -14,19 +14,21 @@ static int opening_passes(disph_ctx *ctx) {
   int rc = DISPH_OK;
   if (!ctx->have_forces && !ctx->xfn) {
     if (!ctx->have_density && (rc = disph_density_run(ctx, 1))) return rc;
-    ctx->have_density = 1;
+    disph_validate(ctx, DISPH_STALE_DENSITY);
     if ((rc = disph_forces_run(ctx))) return rc;
-    ctx->have_forces = 1;
+    disph_validate(ctx, DISPH_STALE_FORCES);
   } else if (!ctx->have_forces) {
     if (!ctx->have_density) {
       rc = disph_exchange(ctx, DISPH_EXCHANGE_DENSITY, DISPH_OK, NULL);
       if (!rc) rc = disph_cells_build(ctx);
       if (!rc) rc = disph_density_run(ctx, 1);
-      ctx->have_density = !rc;
+      if (rc) disph_invalidate(ctx, DISPH_STALE_DENSITY);
+      else disph_validate(ctx, DISPH_STALE_DENSITY);
     }
     rc = disph_exchange(ctx, DISPH_EXCHANGE_FORCE, rc, NULL);
     if (!rc) rc = disph_forces_run(ctx);
-    ctx->have_forces = !rc;
+    if (rc) disph_invalidate(ctx, DISPH_STALE_FORCES);
+    else disph_validate(ctx, DISPH_STALE_FORCES);
   }
   return rc;
 }
@@ -239,7 +241,7 @@ void disph_kdk_restore(disph_kdk *kd) {
   memcpy(msg, ctx->err, sizeof msg);
   disph_cells_build(ctx); /* same positions as before: cannot need more memory than then */
   memcpy(ctx->err, msg, sizeof msg);
-  ctx->have_density = ctx->have_forces = 0;
+  disph_invalidate(ctx, DISPH_STALE_DENSITY);
 }
 
 void disph_kdk_commit(disph_kdk *kd, double dt, long substeps, long updates, double *dt_taken) {
@@ -252,5 +254,5 @@ void disph_kdk_commit(disph_kdk *kd, double dt, long substeps, long updates, dou
   ctx->last_dt = dt;
   ctx->substeps = substeps, ctx->updates = updates;
   if (dt_taken) *dt_taken = dt;
-  ctx->have_density = ctx->have_forces = 1;
+  disph_validate(ctx, DISPH_STALE_DENSITY | DISPH_STALE_FORCES);
 }

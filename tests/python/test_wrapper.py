@@ -63,6 +63,7 @@ def test_every_cdef_function_is_reached_at_run_time(lattice2d, monkeypatch):
 
     rec = Recorder(disph.lib)
     monkeypatch.setattr(disph.core, "lib", rec)
+    monkeypatch.setattr(disph.tables, "lib", rec)  # the library-level functions
     disph.version_number(), disph.version_string(), disph.abi_version(), disph.build_info()
     disph.status_string(1)
     disph.param_info("gamma"), disph.param_name("gamma")

@@ -9,7 +9,8 @@ import os
 import numpy as np
 
 import _common
-from disph import analysis, plotting, scenes
+from disph import analysis, scenes
+from disph.analysis import plotting
 
 
 def main():

@@ -16,7 +16,8 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
 
 import disph  # noqa: E402
-from disph import analysis, plotting, scenes  # noqa: E402
+from disph import analysis, scenes  # noqa: E402
+from disph.analysis import plotting  # noqa: E402
 
 
 def main():

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Planar symmetric granite impact (Tillotson, SI): two 1 m slabs meeting at
 +-v_imp.  Density and pressure profiles against the Hugoniot state
-(disph.hugoniot), the shock distance against time with the Hugoniot shock
+(disph.exact.hugoniot), the shock distance against time with the Hugoniot shock
 speed, and the relative errors per formulation.
 Usage: python examples/python/impact_1d.py [--n 400] [--v-imp 1000] [--out DIR]
 """
@@ -11,7 +11,8 @@ import numpy as np
 
 import _common
 import _eos
-from disph import eos_analysis, scenes
+from disph import scenes
+from disph.analysis import eos as eos_analysis
 
 
 def main():

@@ -10,7 +10,8 @@ import os
 import numpy as np
 
 import _common
-from disph import plotting, scenes
+from disph import scenes
+from disph.analysis import plotting
 
 
 def main():

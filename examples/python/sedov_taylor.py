@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """Sedov-Taylor point explosion in 3D against the similarity solution
-(disph.sedov): radial density, velocity and pressure; the shock radius of
+(disph.exact.sedov): radial density, velocity and pressure; the shock radius of
 each scheme is printed next to R = xi0 (E t^2/rho)^(1/5).
 Usage: python examples/python/sedov_taylor.py [--n 32] [--out DIR]
 """
@@ -9,7 +9,9 @@ import os
 import numpy as np
 
 import _common
-from disph import plotting, scenes, sedov
+from disph import scenes
+from disph.analysis import plotting
+from disph.exact import sedov
 
 
 def main():

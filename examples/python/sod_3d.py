@@ -6,7 +6,8 @@ Usage: python examples/python/sod_3d.py [--n 64] [--out DIR]
 import os
 
 import _common
-from disph import plotting, scenes
+from disph import scenes
+from disph.analysis import plotting
 
 
 def main():

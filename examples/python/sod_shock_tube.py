@@ -9,7 +9,8 @@ L1 density error of each scheme.  Usage:
 import os
 
 import _common
-from disph import analysis, plotting, scenes
+from disph import analysis, scenes
+from disph.analysis import plotting
 
 
 def main():

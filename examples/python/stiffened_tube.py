@@ -2,7 +2,7 @@
 """Stiffened-gas (water-like) shock tube, gamma = 4.4, p_inf = 1 (scaled
 Saurel & Abgrall 1999 water): density, velocity and pressure profiles of
 SSPH, GDISPH and DISPH_EOS against the exact solution
-(disph.exact_stiffened), and the L1 errors.
+(disph.exact.stiffened), and the L1 errors.
 Usage: python examples/python/stiffened_tube.py [--n 400] [--out DIR]
 """
 import os
@@ -11,7 +11,8 @@ import numpy as np
 
 import _common
 import _eos
-from disph import eos_analysis, scenes
+from disph import scenes
+from disph.analysis import eos as eos_analysis
 
 
 def main():

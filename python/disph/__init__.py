@@ -8,13 +8,22 @@ Main entry points:
   Kelvin-Helmholtz, Rayleigh-Taylor, Sedov-Taylor, blob) as :class:`Scene`.
 * :class:`disph.Simulation` -- runs a scene to t_end with snapshots,
   a progress bar and a per-step conservation log (conserved.csv).
-* :mod:`disph.exact` (Riemann solver), :mod:`disph.sedov` (Sedov-Taylor),
-  :mod:`disph.snapshot` (SWIFT/GADGET HDF5), :mod:`disph.analysis`.
-* ``python -m disph run|plot|scenes`` -- the command line.
+* :mod:`disph.exact` (reference solutions: Riemann solver, Sedov-Taylor,
+  Hugoniots, ...), :mod:`disph.snapshot` (SWIFT/GADGET HDF5),
+  :mod:`disph.analysis` (measures and figures), :mod:`disph.report` (the
+  work-precision report), :mod:`disph.mpi` (distributed runs).
+* ``python -m disph run|plot|scenes|report|stability`` -- the command line.
 
 The shared library is found via ``$DISPH_LIBRARY``, the in-tree
 ``build/libdisph.so``, the package directory, then the system; its ABI
 version is checked at import.
+
+Layers (a module imports only from its own layer and those below it):
+the binding (``_ffi``, ``_optional``, ``errors``, ``tables``, ``arrays``,
+``core``, ``kernels``, ``formulation``); runs (``scene``, ``snapshot``,
+``simulation``, ``runfiles``); ``exact/`` (binding only); ``scenes/``;
+``analysis/``; ``report/`` and ``stability``; on top ``mpi``, ``cli``,
+``__main__`` and this ``__init__``.
 """
 from ._ffi import EXPECTED_ABI, HEADER_PATH, LIBRARY_PATH, CDEF, CDEF_FUNCTIONS, ffi, lib
 from .errors import (
@@ -59,8 +68,12 @@ from .core import (
     KERNEL_IDS,
     FLAG_FIXED,
 )
+from . import exact, scenes  # noqa: F401
 from .scenes import Scene, SCENES, get_scene
 from .simulation import Simulation
+# disph.sedov: the old name of disph.exact.sedov, kept while the stability
+# suite still imports it (``from . import sedov``)
+from .exact import sedov  # noqa: F401,E402
 
 __version__ = "0.3.0"
 

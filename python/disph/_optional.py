@@ -12,7 +12,7 @@ import importlib
 EXTRAS = {
     "h5py": ("io", "HDF5 snapshots (disph.snapshot, Simulation output, `python -m disph run/plot`)"),
     "yaml": ("io", "parameter files (`python -m disph run --params FILE.yml`)"),
-    "matplotlib": ("plot", "figures (disph.plotting, `python -m disph plot`, the report's plots)"),
+    "matplotlib": ("plot", "figures (disph.analysis.plotting, `python -m disph plot`, the report's plots)"),
     "yt": (None, "disph.snapshot.to_yt"),
     "mpi4py": ("mpi", "distributed runs (disph.mpi, `mpirun -n P python -m disph run SCENE --mpi`; "
                       "also needs an MPI library, e.g. Debian's openmpi-bin and libopenmpi-dev)"),

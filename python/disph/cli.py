@@ -23,6 +23,10 @@ from __future__ import annotations
 import argparse
 import sys
 
+# the configuration `run` uses for a scene lives with the scenes (disph.cli.run_configuration
+# is the same function)
+from .scenes.registry import run_configuration  # noqa: F401
+
 
 def _parse_param(s):
     if "=" not in s:
@@ -110,18 +114,6 @@ def unsuitable(scene, scheme, zeta=None):
     return None
 
 
-def run_configuration(scene, scheme=None, kernel=None, param=()):
-    """(scheme, kernel, params) that ``run`` uses: what the user gave, else the
-    scene's ``defaults`` ({"scheme", "kernel", "params"}), else disph and the
-    cubic kernel; the user's --param entries are added to the scene's default
-    parameters and override them."""
-    d = getattr(scene, "defaults", None) or scene.metadata.get("defaults") or {}
-    params = dict(d.get("params", {}))
-    params.update(dict(param))
-    default = d.get("scheme", scene.metadata.get("default_scheme", "disph"))
-    return scheme or default, kernel or d.get("kernel", "cubic"), params
-
-
 def _terminate_as_interrupt(signum, frame):  # SIGTERM ends a run like Ctrl-C
     raise KeyboardInterrupt
 
@@ -169,7 +161,7 @@ def main(argv=None):
     if args.command == "scenes":
         import textwrap
 
-        from . import scene_costs
+        from .scenes import costs as scene_costs
         from .scenes import describe
 
         if args.measure:
@@ -186,7 +178,7 @@ def main(argv=None):
                                          "    " + setup, "    [" + cost + "]"))
         return 0
     if args.command == "plot":
-        from .plotting import plot_directory
+        from .analysis.plotting import plot_directory
 
         for path in plot_directory(args.dir, args.out, compare=args.compare):
             print(path)

@@ -27,7 +27,7 @@ import numpy as np
 
 from . import kernels
 from ._optional import require as _require
-from .scenes import Scene
+from .scene import DEFAULT_NGB, Scene
 
 
 def read_params(path):
@@ -81,8 +81,6 @@ def read_ics(path, params=None, kernel="cubic"):
         h = kernels.h_from_swift(np.asarray(hs, dtype=float), kernel, dim)
     else:
         vol = float(np.prod(box[:dim]))
-        from .scenes import DEFAULT_NGB
-
         ngb = DEFAULT_NGB.get(kernel, DEFAULT_NGB["cubic"])[dim - 1]
         h = np.full(n, kernels.h_guess(n / vol, dim, ngb))
     hyd = params.get("Hydro", {})

@@ -19,8 +19,7 @@ import time as _time
 import numpy as np
 
 from . import snapshot as _snap
-from .core import Context
-from .scenes import Scene
+from .scene import Scene
 
 CSV_COLUMNS = ("step", "time", "dt", "mass", "mom_x", "mom_y", "mom_z", "ekin", "etherm",
                "epot_ext", "etot")

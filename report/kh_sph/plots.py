@@ -87,7 +87,7 @@ def plot_M(runs, path, picks=M_PICKS):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from disph import mcnally
+    from disph.exact import mcnally
 
     ref = mcnally.load_reference()
     fig, axes = plt.subplots(1, 2, figsize=(13, 5.0))

@@ -1,5 +1,5 @@
 """The blob's scene plot: the surviving cloud mass fraction against
-t / tau_KH (disph.plotting.blob_survival, written by plot_directory as
+t / tau_KH (disph.analysis.plotting.blob_survival, written by plot_directory as
 survival.png), for several runs on one set of axes (SSPH and DISPH)."""
 import os
 
@@ -9,7 +9,8 @@ import pytest
 pytest.importorskip("matplotlib")
 pytest.importorskip("h5py")
 
-from disph import plotting, scenes, snapshot  # noqa: E402
+from disph import scenes, snapshot  # noqa: E402
+from disph.analysis import plotting  # noqa: E402
 from disph.simulation import Simulation  # noqa: E402
 
 

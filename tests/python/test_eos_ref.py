@@ -1,6 +1,6 @@
-"""The pure-numpy reference EOS (disph.eos_ref), the stiffened-gas exact
-Riemann solver (disph.exact_stiffened) and the Rankine-Hugoniot solver
-(disph.hugoniot).  None of them touches the C library; these tests check
+"""The pure-numpy reference EOS (disph.exact.eos_ref), the stiffened-gas exact
+Riemann solver (disph.exact.stiffened) and the Rankine-Hugoniot solver
+(disph.exact.hugoniot).  None of them touches the C library; these tests check
 them against hand arithmetic, finite differences, limits and each other.
 Each test can fail: the tolerances are stated next to them."""
 import math
@@ -9,8 +9,8 @@ import zlib
 import numpy as np
 import pytest
 
-from disph import eos_ref
-from disph.eos_ref import TILLOTSON, IdealGas, StiffenedGas, Tillotson
+from disph.exact import eos_ref
+from disph.exact.eos_ref import TILLOTSON, IdealGas, StiffenedGas, Tillotson
 
 GRANITE = TILLOTSON["granite"]
 
@@ -245,7 +245,7 @@ def test_water_sound_speed_is_water_like():
 # stiffened-gas exact Riemann solver
 # ---------------------------------------------------------------------------
 from disph import exact  # noqa: E402
-from disph.exact_stiffened import (  # noqa: E402
+from disph.exact.stiffened import (  # noqa: E402
     WATER_SCALES, StiffenedRiemannSolver, water_shock_tube)
 
 # Toro (2009) Table 4.1 tests 1-5 (rho_l, u_l, p_l, rho_r, u_r, p_r) and a few
@@ -526,7 +526,7 @@ def test_hugoniot_curve_and_published_granite_fit():
     assert curve["p"][2] == pytest.approx(hug.tillotson_hugoniot("granite", 1e3).p, rel=1e-15)
     # P = rho0 U_s u_p along the curve
     np.testing.assert_allclose(curve["p"], GRANITE.rho0 * curve["U_s"] * ups, rtol=1e-14)
-    # The published linear fit (indicative, see disph.hugoniot): Tillotson
+    # The published linear fit (indicative, see disph.exact.hugoniot): Tillotson
     # granite differs by < 20% in U_s and P over 1-5 km/s -- a guard against
     # gross errors (units, a misplaced parameter), not a validation.
     f = hug.GRANITE_US_UP

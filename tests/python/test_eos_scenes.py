@@ -7,7 +7,8 @@ import numpy as np
 import pytest
 
 import disph
-from disph import eos_analysis, report, scenes
+from disph import report, scenes
+from disph.analysis import eos as eos_analysis
 
 
 def _run(scene, scheme, gradh=False, t_end=None, **params):

@@ -1,11 +1,12 @@
-"""disph.exact (Toro's exact Riemann solver) and disph.sedov (Sedov-Taylor):
+"""disph.exact (Toro's exact Riemann solver) and disph.exact.sedov (Sedov-Taylor):
 checks against sodshock (an independent implementation on PyPI), Toro's
 tabulated star states, and the Rankine-Hugoniot / isentropic relations."""
 import numpy as np
 import pytest
 from scipy import integrate, optimize
 
-from disph import exact, sedov
+from disph import exact
+from disph.exact import sedov
 
 # Toro (2009), Table 4.3: exact star-region pressure and velocity.
 TORO = [

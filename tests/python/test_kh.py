@@ -19,7 +19,8 @@ import numpy as np
 import pytest
 
 import disph
-from disph import analysis, mcnally, report, scenes
+from disph import analysis, report, scenes
+from disph.exact import mcnally
 
 
 def _defaults(sc):

@@ -1,4 +1,4 @@
-"""disph.mcnally (McNally, Lyra & Passy 2012 KH set-up, mode amplitude and the
+"""disph.exact.mcnally (McNally, Lyra & Passy 2012 KH set-up, mode amplitude and the
 committed grid-code reference) and the Godunov solver that made the reference
 (report/reference/kh_mcnally/godunov.py, imported by path)."""
 import importlib.util
@@ -7,8 +7,7 @@ import os
 import numpy as np
 import pytest
 
-from disph import mcnally
-from disph.exact import RiemannSolver
+from disph.exact import RiemannSolver, mcnally
 
 REPO = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
 REF_DIR = os.path.join(REPO, "report", "reference", "kh_mcnally")

@@ -103,7 +103,7 @@ def _rel(a, b):
 
 
 def _sedov_l1(f, scene, t):
-    from disph import sedov
+    from disph.exact import sedov
 
     meta = scene.metadata
     g = 5.0 / 3.0

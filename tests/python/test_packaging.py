@@ -30,7 +30,7 @@ def _python(code, **env_changes):
 def test_import_pulls_in_no_optional_dependency_and_leaves_the_environment():
     r = _python("""
         import os, sys
-        import disph, disph.snapshot, disph.plotting, disph.simulation, disph.cli
+        import disph, disph.snapshot, disph.analysis.plotting, disph.simulation, disph.cli
         disph.cli.build_parser()
         print(sorted(m for m in %r if m in sys.modules))
         print(os.environ.get("OMP_WAIT_POLICY"))
@@ -42,14 +42,14 @@ def test_import_pulls_in_no_optional_dependency_and_leaves_the_environment():
 @pytest.mark.parametrize("what,code,extra", [
     ("snapshot", "disph.snapshot.read_snapshot('nope.hdf5')", "io"),
     ("gadget", "disph.snapshot.write_gadget('g.hdf5', {}, time=0, dim=3, box=(0, 1))", "io"),
-    ("plot", "disph.plotting._plt()", "plot"),
+    ("plot", "disph.analysis.plotting._plt()", "plot"),
 ])
 def test_missing_extra_is_an_import_error_naming_it(what, code, extra, tmp_path):
     mod = "matplotlib" if extra == "plot" else "h5py"
     r = _python("""
         import sys
         sys.modules[%r] = None  # as if it were not installed
-        import disph, disph.snapshot, disph.plotting
+        import disph, disph.snapshot, disph.analysis.plotting
         %s
         """ % (mod, code))
     assert r.returncode != 0
@@ -123,3 +123,4 @@ def test_an_editable_library_older_than_the_c_sources_is_named(tmp_path, monkeyp
     # a library outside the package directory (DISPH_LIBRARY, make's build/) is never "stale"
     os.utime(lib, (1000, 1000))
     assert _ffi._stale_bundled_library(str(tmp_path / "build" / "libdisph.so")) == []
+

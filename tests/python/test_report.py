@@ -1,6 +1,6 @@
 """Tests of the work-precision report (disph.report), of the references it
-measures against (disph.sedov, disph.exact) and of the Gresho-Chan scene
-(disph.gresho).
+measures against (disph.exact.sedov, disph.exact) and of the Gresho-Chan scene
+(disph.exact.gresho).
 
 One quick report (``python -m disph report --quick``, ~2-4 minutes) is run
 once for the module and shared by the tests that read its outputs.  The
@@ -24,7 +24,8 @@ import numpy as np
 import pytest
 
 import disph
-from disph import exact, gresho, report, sedov
+from disph import exact, report, scenes
+from disph.exact import gresho, sedov
 
 FORMS = [f.label for f in report.formulations()]
 # zeta = 1 DISPH, and DISPH_EOS, which for the ideal gas is the same formulation
@@ -468,7 +469,7 @@ def test_gresho_profiles_are_in_equilibrium():
 
 
 def test_gresho_scene():
-    sc = gresho.gresho_chan(n=32)
+    sc = scenes.gresho_chan(n=32)
     assert isinstance(sc, disph.Scene)
     assert sc.dim == 2 and sc.n == 32 * 32 and sc.periodic == (True, True, False)
     assert sc.mass.sum() == pytest.approx(1.0)
@@ -485,7 +486,7 @@ def test_gresho_initial_acceleration_is_centripetal():
     v_phi at r = 0.2 and 0.4)."""
     errs = []
     for n in (32, 64):
-        sc = gresho.gresho_chan(n=n)
+        sc = scenes.gresho_chan(n=n)
         ctx = sc.make_context(scheme="ssph", threads=1, alpha=0.0)  # no viscosity in the shear
         acc, _ = ctx.forces()
         d = sc.pos[:, :2]

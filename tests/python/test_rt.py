@@ -109,7 +109,7 @@ def test_unseeded_state_stays_at_rest_and_walls_hold():
 def test_seeded_mode_grows():
     """The seeded mode (v_y = 2e-3 cos(kx) at the interface, the linear
     eigenmode of the incompressible problem) grows by t = 2 / sigma (sigma =
-    1.4619, the exact linear rate, disph.rt_linear): the ideal amplitude
+    1.4619, the exact linear rate, disph.exact.rt_linear): the ideal amplitude
     ratio is cosh(2) = 3.76; measured 3.36 at n = 32 (cosh fit sigma =
     1.367, 0.935 sigma).  The bound 2.5 is cosh(1.57), a growth rate of
     0.78 sigma; on the old scene the same measure gave 0.022 with its cubic
@@ -182,12 +182,12 @@ def test_cli_run_rt_takes_the_defaults(tmp_path):
 
 
 def test_linear_growth_rate_reference():
-    """disph.rt_linear: the compressible rate of the scene (1.46190) is
+    """disph.exact.rt_linear: the compressible rate of the scene (1.46190) is
     converged in the RK4 steps (200 against 800: 1e-11 apart), tends to the
     incompressible rate with walls as p0 grows (p0 = 1e4: 2.5e-6 apart, the
     compressibility g / (k c^2) then being 1e-5), and that tends to
     sqrt(A g k) for deep layers; the scene carries them in its metadata."""
-    from disph import rt_linear
+    from disph.exact import rt_linear
 
     s = rt_linear.compressible()
     assert s == pytest.approx(rt_linear.compressible(steps=800), rel=1e-9)

@@ -199,7 +199,7 @@ def test_cli_warns_for_disph_on_a_point_explosion(tmp_path):
 
 
 def test_scene_listing_shows_what_run_uses_and_the_measured_cost(tmp_path, capsys):
-    from disph import scene_costs
+    from disph.scenes import costs as scene_costs
     from disph.cli import run_configuration
 
     # run's defaults, one rule for every path: a materials scene runs disph_eos
@@ -217,7 +217,7 @@ def test_scene_listing_shows_what_run_uses_and_the_measured_cost(tmp_path, capsy
 
 
 def test_scene_cost_projected_when_over_budget(tmp_path):
-    from disph import scene_costs
+    from disph.scenes import costs as scene_costs
 
     path = str(tmp_path / "costs.json")
     c = scene_costs.measure(names=["sod3d"], path=path, budget_s=0.5)["sod3d"]

@@ -19,6 +19,7 @@ from .problem import Problem
 from .runner import Formulation, run_scene
 from .square import square_errors
 
+
 def _accepts_eos(form):
     return form.scheme != "disph"
 
@@ -118,19 +119,19 @@ def _contact_probe(forms, quick, threads):
 # ---- stiffened-gas shock tube -------------------------------------------------
 
 def _tube_measure(scene, res, quick, threads, **_):
-    from ..eos_analysis import tube_errors
+    from ..analysis.eos import tube_errors
 
     return tube_errors(scene, res.state, scene.t_end)
 
 
 def _tube_text(quick, sc):
     m = sc.metadata
-    from ..eos_analysis import tube_solver
+    from ..analysis.eos import tube_solver
 
     st = tube_solver(m).star
     return (
         "1D stiffened-gas shock tube of `disph.scenes.stiffened_tube`, the scaled water problem of "
-        "`disph.exact_stiffened.water_shock_tube()` (gamma = %g, p_inf = %g, rho = 1 on both "
+        "`disph.exact.stiffened.water_shock_tube()` (gamma = %g, p_inf = %g, rho = 1 on both "
         "sides, p = %.4g / %.4g): a periodic tube [-1, 1) with the high state in |x| < 0.5 "
         "(two mirror-image Riemann problems), equal spacing 1/n, compared at t = %g with "
         "`StiffenedRiemannSolver` (p* = %.7g, u* = %.7g).  P_REF = %g (= gamma p_inf) and "
@@ -147,7 +148,7 @@ TUBE_MEASURE_TEXT = (
 
 
 def _tube_probe(forms, quick, threads):
-    from ..eos_analysis import tube_errors
+    from ..analysis.eos import tube_errors
 
     n = _BY_NAME["stiffened_tube"].ladder(quick)[0]
     build = lambda v: _scenes.stiffened_tube(n=n, p_ref=v)  # noqa: E731
@@ -176,7 +177,7 @@ def _impact_sampler(ctx, t):
 
 
 def _impact_measure(scene, res, quick, threads, **_):
-    from ..eos_analysis import impact_errors, impact_state
+    from ..analysis.eos import impact_errors, impact_state
 
     m = scene.metadata
     samples = [(t, impact_state(st, m, t)) for t, st in res.samples]
@@ -193,7 +194,7 @@ def _impact_text(quick, sc):
     return (
         "1D planar symmetric impact of `disph.scenes.impact_1d`: two %s slabs (Tillotson, SI) "
         "of %g m each at rho0 = %g kg/m^3 and u0 = %g J/kg (P0 = %.3g Pa) hitting at "
-        "+-%g m/s; free surfaces at the outer ends.  Reference: `disph.hugoniot."
+        "+-%g m/s; free surfaces at the outer ends.  Reference: `disph.exact.hugoniot."
         "tillotson_hugoniot`: rho_s = %.6g kg/m^3, P_s = %.6g Pa, u_s = %.6g J/kg, "
         "U_s = %.6g m/s (shocks move at D = %.5g m/s from the contact).  Run to t = %.4g s, "
         "0.9 of the time at which the free surfaces' release meets the shocks.  P_REF = %.3g Pa, "

@@ -6,7 +6,8 @@ import dataclasses
 
 import numpy as np
 
-from .. import gresho as _gresho
+from .. import scenes as _scenes
+from ..exact import gresho as _gresho
 from .measures import l1_mean
 from .problem import Problem
 
@@ -27,7 +28,7 @@ def _gresho_measure(scene, res, quick, threads, **_):
 def _gresho_text(quick, sc):
     m = sc.metadata
     return (
-        "2D Gresho-Chan vortex (`disph.gresho.gresho_chan`): periodic box [-0.5, 0.5)^2, "
+        "2D Gresho-Chan vortex (`disph.scenes.gresho_chan`): periodic box [-0.5, 0.5)^2, "
         "rho = %g, v_phi = 5r (r < 0.2), 2 - 5r (0.2 <= r < 0.4), 0 outside, pressure in "
         "balance with P(0) = %g, gamma = %.4g, n x n square lattice, run to t = %g (%.2f "
         "orbits at the velocity peak r = 0.2).  The exact answer is the initial state."
@@ -44,7 +45,7 @@ GRESHO = Problem(
     error_labels={"vphi_l1": "L1 azimuthal velocity, r < 0.5"},
     ladder_full=(32, 48, 64, 96, 128),
     ladder_quick=(24, 32, 48),
-    build=lambda n, q: _gresho.gresho_chan(n=n, t_end=1.0),
+    build=lambda n, q: _scenes.gresho_chan(n=n, t_end=1.0),
     t_end=lambda sc, q: sc.t_end,
     measure=_gresho_measure, resolution=lambda sc: int(round(np.sqrt(sc.n))),
     setup_text=_gresho_text, measure_text=GRESHO_MEASURE_TEXT)

@@ -33,9 +33,9 @@ def kh_mcnally_common_density(ctx, threads=1):
 
 
 def kh_mcnally_sampler(ctx, t):
-    """M (McNally et al. 2012, disph.mcnally.mode_amplitude) of ctx's
+    """M (McNally et al. 2012, disph.exact.mcnally.mode_amplitude) of ctx's
     particles, weights m / rho with rho from kh_mcnally_common_density."""
-    from .. import mcnally
+    from ..exact import mcnally
 
     pos, vel = ctx.get("pos"), ctx.get("vel")
     rho = kh_mcnally_common_density(ctx, threads=int(ctx.get_param("num_threads")) or 1)
@@ -44,7 +44,7 @@ def kh_mcnally_sampler(ctx, t):
 
 def kh_mcnally_reference(t, n_ref=KH_MCNALLY_REF_N):
     """The reference M at times t (linear interpolation in the committed table)."""
-    from .. import mcnally
+    from ..exact import mcnally
 
     tr, mr = mcnally.load_reference()[n_ref]
     return np.interp(np.asarray(t, dtype=float), tr, mr)
@@ -101,7 +101,7 @@ def _kh_mcnally_text(quick, sc):
     return (
         "The smooth, well-posed Kelvin-Helmholtz test of McNally, Lyra & Passy (2012) "
         "(`disph.scenes.kh_mcnally`): periodic unit box, gamma = 5/3, P = %g, the smooth "
-        "density (1 / 2) and shear (+-%g) profiles of `disph.mcnally.initial_conditions` "
+        "density (1 / 2) and shear (+-%g) profiles of `disph.exact.mcnally.initial_conditions` "
         "(L = %g), seed v_y = %g sin(4 pi x), on a uniform n x n lattice with masses "
         "m = rho(y) / n^2; kernel **%s** and %s for every formulation (the scene's "
         "chosen defaults, `disph.scenes.KH_MCNALLY_DEFAULTS`).  The "
@@ -115,7 +115,7 @@ def _kh_mcnally_text(quick, sc):
 
 KH_MCNALLY_MEASURE_TEXT = (
     "`m_error`: max over t = 0.5, 0.6, ..., 1.5 of |M(t) / M_ref(t) - 1|, M the McNally "
-    "et al. (2012) amplitude of the seeded mode (`disph.mcnally.mode_amplitude`) with weights "
+    "et al. (2012) amplitude of the seeded mode (`disph.exact.mcnally.mode_amplitude`) with weights "
     "m / rho, rho the SSPH mass density (cubic spline, no grad-h) recomputed from every "
     "formulation's particles, so the ruler is the same for all.")
 

@@ -1,5 +1,5 @@
 """Rayleigh-Taylor in 2D (``rt``): the growth rate of the seeded mode
-against the exact linear rate of disph.rt_linear."""
+against the exact linear rate of disph.exact.rt_linear."""
 from __future__ import annotations
 
 import numpy as np
@@ -10,7 +10,7 @@ from .problem import Problem
 
 def rt_window(meta):
     """Fit window [0.5/sigma, 3/sigma] of the linear phase (sigma the exact
-    linear growth rate, disph.rt_linear): the seed is the mode's velocity
+    linear growth rate, disph.exact.rt_linear): the seed is the mode's velocity
     without its displacement, so the amplitude follows cosh(sigma t) (fitted
     as such, disph.analysis.fit_cosh_growth_rate) from the start; the first
     half e-folding is left out for the SPH particles to take up the flow;
@@ -67,9 +67,9 @@ def _rt_text(quick, sc):
         "walls of fixed particles, periodic in x, density %g over %g, g = %g, P = %g at the "
         "interface, gamma = %g; one square lattice of spacing 1/n with masses rho/n^2, and each "
         "formulation starts from its own SPH hydrostatic balance (|a| < 1e-12 g at t = 0, "
-        "`disph.hydrostatic`).  Seed: the linear mode of k = 4 pi, v_y = %g cos(kx) at the "
+        "`disph.exact.hydrostatic`).  Seed: the linear mode of k = 4 pi, v_y = %g cos(kx) at the "
         "interface.  Reference: the exact linear growth rate (compressible, sharp interface, "
-        "inviscid, with the walls; `disph.rt_linear`) sigma = %.4f, 1.0%% above the "
+        "inviscid, with the walls; `disph.exact.rt_linear`) sigma = %.4f, 1.0%% above the "
         "incompressible sigma^2 = g k (rho_h - rho_l) / (rho_h coth(k d_h) + rho_l coth(k d_l)) "
         "= %.4f (the compressibility correction: adiabatic perturbations with the scene's "
         "gamma and P; the smoothing of the interface over ~h, which lowers the rate of short "

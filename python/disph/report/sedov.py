@@ -1,5 +1,5 @@
 """Sedov-Taylor point explosion in 3D (``sedov``) against the similarity
-solution of disph.sedov.
+solution of disph.exact.sedov.
 
 Every formulation is measured with the same rulers: ``rho_binned_l1`` (the
 formulation's own density averaged over thin shells, each particle counting
@@ -15,7 +15,7 @@ from __future__ import annotations
 import numpy as np
 
 from .. import scenes as _scenes
-from .. import sedov as _sedov
+from ..exact import sedov as _sedov
 from .fmt import _g, _last
 from .measures import fit_order, l1_mean, mass_density
 from .problem import Problem
@@ -85,7 +85,7 @@ def sedov_binned_l1(r, rho, rho_exact, dr, r_max):
 
 
 def sedov_errors(scene, state, t, threads=1):
-    """Sedov-Taylor errors at time t against disph.sedov: L1 of the density
+    """Sedov-Taylor errors at time t against disph.exact.sedov: L1 of the density
     within r < 1.5 R (R the exact shock radius) for the formulation's own
     density and for the common SPH mass-density estimate of its particles,
     and the relative error of the shock radius (peak of the binned
@@ -190,7 +190,7 @@ def _sedov_text(quick, sc):
         "particles with cubic-kernel weights over %d neighbours (`inject_ngb`, spreading the "
         "energy over more particles than the default 48, which DISPH needs), gamma = %g, t = %g, "
         "exact shock radius R = xi0 (E t^2 / rho)^(1/5) = %.4f (xi0 = %.4f from "
-        "`disph.sedov`, checked in tests/python/test_report.py)."
+        "`disph.exact.sedov`, checked in tests/python/test_report.py)."
         % (m["rho"], m["u_background"], m["energy"], SEDOV_INJECT_NGB, m["gamma"], sc.t_end,
            R, _sedov.xi0(m["gamma"])))
 

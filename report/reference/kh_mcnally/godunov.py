@@ -215,7 +215,7 @@ def _import_mcnally():
     """disph.mcnally from the repository's python/ directory (loaded by path,
     so the C library need not be built to run the reference)."""
     import importlib.util
-    path = os.path.join(REPO, "python", "disph", "mcnally.py")
+    path = os.path.join(REPO, "python", "disph", "exact", "mcnally.py")
     spec = importlib.util.spec_from_file_location("_disph_mcnally", path)
     mod = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mod)

@@ -4,7 +4,7 @@ stiffened-gas EOS
     p = (gamma - 1) rho e - gamma p_inf,   c^2 = gamma (p + p_inf)/rho,
 
 (e includes the p_inf/rho term: rho e = (p + gamma p_inf)/(gamma - 1); see
-:mod:`disph.eos_ref`).  In the shifted pressure pbar = p + p_inf the EOS is
+:mod:`disph.exact.eos_ref`).  In the shifted pressure pbar = p + p_inf the EOS is
 pbar = (gamma - 1) rho (e - p_inf/rho), and since only pressure *differences*
 and pbar enter the wave relations, the ideal-gas solution of Toro ch. 4 holds
 with p replaced by pbar everywhere except in p - p_K (= pbar - pbar_K)
@@ -288,7 +288,7 @@ def water_shock_tube(scaled=True):
     independent Riemann problems until the rarefaction heads meet at
     t = 0.5/3.4254 = 0.146 (scaled); t_end = 0.1 is safe.
 
-    (values printed by ``python -m disph.exact_stiffened``).
+    (values printed by ``python -m disph.exact.stiffened``).
     """
     g, pinf = 4.4, 6.0e8
     si = dict(rho_l=1000.0, p_l=1.0e9, u_l=0.0, rho_r=1000.0, p_r=1.0e5, u_r=0.0,

@@ -3,12 +3,12 @@
 :func:`~disph.scenes.impact_1d`, :func:`~disph.scenes.impact_2d`).
 
 * :func:`stiffened_tube_solution` -- the exact solution of the periodic
-  two-interface stiffened-gas tube (disph.exact_stiffened);
+  two-interface stiffened-gas tube (disph.exact.stiffened);
 * :func:`tube_errors` -- L1 (volume-weighted mean) of density, velocity and
   pressure against it, and the star pressure of the plateau;
 * :func:`shock_position`, :func:`impact_state` -- the shocked plateau and
   the shock fronts of the planar impact, for comparison with
-  disph.hugoniot.
+  disph.exact.hugoniot.
 
 The contact is measured with the hydrostatic square's measures of the
 work-precision report (:func:`disph.report.square_errors`).
@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .exact_stiffened import StiffenedRiemannSolver
+from ..exact.stiffened import StiffenedRiemannSolver
 
 
 def tube_solver(meta):

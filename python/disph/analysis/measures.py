@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .exact import sod_tube_solution
+from ..exact import sod_tube_solution
 
 
 def sod_l1(pos, rho, mass, t, meta, field="rho", vel=None, p=None, x_range=None):
@@ -140,7 +140,7 @@ def rt_mode_amplitude(pos, vel, mass, rho, select=None, wavenumber=4 * np.pi, y0
       M = 2 sqrt(s^2 + c^2) / D,
     so that v_y = V cos(kx + a) phi(y) gives M = V (the interface's v_y
     amplitude)."""
-    from .scenes import rt_mode_shape
+    from ..scenes import rt_mode_shape
 
     p = np.asarray(pos)
     v = np.asarray(vel)
@@ -257,7 +257,7 @@ def colour_field_periodic(pos, h, mass, colour, cells=128, box=((0.0, 0.0), (1.0
     region, c(x) is the local mass fraction of that material.  Returns
     (c, x centres, y centres), c of shape (cells, cells) indexed [ix, iy];
     NaN where no particle reaches."""
-    from .kernels import W
+    from ..kernels import W
 
     p = np.asarray(pos, dtype=float)[:, :2]
     h = np.broadcast_to(np.asarray(h, dtype=float), (p.shape[0],))
@@ -312,7 +312,7 @@ def mass_density(scene, pos, u, h, threads=1):
     number): one estimator applied to every formulation's final particles,
     so it measures where the mass is, independently of how a formulation
     estimates its own density (DISPH: q/u)."""
-    from .core import Context
+    from ..core import Context
 
     ctx = Context(scheme="ssph", kernel="cubic", dim=scene.dim, gradh=False, box=scene.box,
                   periodic=scene.periodic, threads=threads, gamma=scene.gamma)

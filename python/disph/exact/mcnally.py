@@ -128,7 +128,7 @@ def reference_directory():
     if env:
         return env
     here = os.path.dirname(os.path.abspath(__file__))
-    return os.path.abspath(os.path.join(here, "..", "..", "report", "reference", "kh_mcnally"))
+    return os.path.abspath(os.path.join(here, "..", "..", "..", "report", "reference", "kh_mcnally"))
 
 
 def load_reference(directory=None):

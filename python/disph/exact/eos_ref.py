@@ -1,7 +1,7 @@
 """Reference (pure numpy) equations of state: ideal gas, stiffened gas and
 Tillotson.  Written from the formulas, independent of the C library, and used
 only as the yardstick for the library's EOS code and by the reference
-solutions (:mod:`disph.exact_stiffened`, :mod:`disph.hugoniot`).
+solutions (:mod:`disph.exact.stiffened`, :mod:`disph.exact.hugoniot`).
 
 Every EOS object has the same interface, vectorised over numpy arrays::
 
@@ -33,7 +33,7 @@ Toro 1998).  With P_inf = 0 it is the ideal gas.  Water-like parameter sets:
 
 * ``WATER_SA99``  gamma = 4.4,  P_inf = 6e8 Pa -- Saurel & Abgrall (1999),
   J. Comput. Phys. 150, 425, water (the set used by
-  :func:`disph.exact_stiffened.water_shock_tube`);
+  :func:`disph.exact.stiffened.water_shock_tube`);
 * ``WATER_ICT98`` gamma = 7.15, P_inf = 3e8 Pa -- the Tait-like set quoted
   with Ivings, Causon & Toro (1998), Int. J. Numer. Meth. Fluids 28, 395.
 

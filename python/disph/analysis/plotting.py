@@ -7,11 +7,11 @@ import os
 
 import numpy as np
 
-from . import snapshot as _snap
+from .. import snapshot as _snap
 
 
 def _plt():
-    from ._optional import require
+    from .._optional import require
 
     matplotlib = require("matplotlib")
 
@@ -28,7 +28,7 @@ def _label(snap):
 def sod_profiles(snaps, path, title=None):
     """rho, v_x, P, u against x with the exact Riemann solution (one or more
     snapshots of a Sod run at the same time, e.g. SSPH and DISPH)."""
-    from .exact import sod_tube_solution
+    from ..exact import sod_tube_solution
 
     plt = _plt()
     snaps = list(snaps)
@@ -63,8 +63,8 @@ def sod_profiles(snaps, path, title=None):
 
 def sedov_profiles(snaps, path, title=None):
     """Radial density, velocity and pressure against the Sedov solution."""
-    from .analysis import radial_profile
-    from .sedov import SedovSolution
+    from ..exact.sedov import SedovSolution
+    from .measures import radial_profile
 
     plt = _plt()
     snaps = list(snaps)
@@ -159,7 +159,7 @@ def column_density(s, axis=2, bins=(64, 64), nz=None):
     when the pixels are about one particle spacing.  Returns (col, edges0,
     edges1) with col[i, j] for pixel (i, j) of the two kept axes; snapshots
     without h fall back to the histogram."""
-    from .core import Context
+    from ..core import Context
 
     p = np.asarray(s["pos"], dtype=float)
     lo, hi = (np.asarray(b, dtype=float) for b in s.box)
@@ -267,8 +267,8 @@ def conservation(csv_paths, path, labels=None):
 
 def gresho_profiles(snaps, path, title=None):
     """The Gresho-Chan vortex: v_phi(r) and P(r) of the particles against the
-    exact steady solution (disph.gresho)."""
-    from . import gresho
+    exact steady solution (disph.exact.gresho)."""
+    from ..exact import gresho
 
     plt = _plt()
     fig, axs = plt.subplots(1, 2, figsize=(10, 4))
@@ -301,7 +301,7 @@ def blob_survival_series(snaps):
     """(t / tau_KH, surviving cloud mass fraction) of a blob run's snapshots
     (disph.analysis.blob_surviving_fraction: rho > 0.64 rho_cloud and
     u < 0.9 u_wind, Agertz et al. 2007), in time order."""
-    from .analysis import blob_surviving_fraction
+    from .measures import blob_surviving_fraction
 
     snaps = sorted(snaps, key=lambda s: s.time)
     t = np.array([s.time / s.metadata["tau_kh"] for s in snaps])

@@ -9,6 +9,9 @@ import json
 import os
 import time
 
+from ..simulation import Simulation
+from .registry import SCENES, get_scene, run_configuration
+
 PATH = os.path.join(os.path.dirname(os.path.abspath(__file__)), "scene_costs.json")
 
 
@@ -23,9 +26,6 @@ def load(path=PATH):
 def setup_line(name, scene=None):
     """One line: dimension, particle count, t_end and the formulation, kernel
     and parameters ``run`` uses for the scene by default."""
-    from .cli import run_configuration
-    from .scenes import get_scene
-
     sc = scene if scene is not None else get_scene(name)
     scheme, kernel, params = run_configuration(sc)
     return "%dD, %d particles, t_end = %g; run's defaults: %s, %s kernel%s" % (
@@ -44,10 +44,6 @@ def measure(names=None, path=PATH, progress=None, budget_s=None):
     was measured (steps, t_reached, wall_s) and ``projected_s`` = wall_s
     t_end / t_reached, marked ``"projected": true``: the time step can change
     later in a run, so that is an estimate."""
-    from .scenes import SCENES, get_scene
-    from .simulation import Simulation
-    from .cli import run_configuration
-
     out = load(path)
     for name in names or list(SCENES):
         scene = get_scene(name)

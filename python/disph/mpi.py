@@ -54,6 +54,7 @@ import numpy as np
 
 from . import snapshot as _snap
 from .errors import DisphError
+from .simulation import advance
 
 def import_mpi():
     """mpi4py's MPI module, or an ImportError naming what to install."""
@@ -506,6 +507,14 @@ class MPIRun:
         self.timing["step"] += _time.perf_counter() - t0
         self.timing["steps"] += 1
 
+    def stat(self, name):
+        """The run clock shared by every rank ('time', 'steps', 'last_dt'),
+        as a Context answers it: what :func:`disph.simulation.advance` asks."""
+        clock = {"time": self.time, "steps": float(self.steps), "last_dt": self.last_dt}
+        if name not in clock:
+            raise KeyError("MPIRun.stat knows %s, not %r" % (", ".join(clock), name))
+        return clock[name]
+
     def open(self):
         """The opening density and force passes (before the first snapshot)."""
         self._build()
@@ -583,10 +592,6 @@ class MPIRun:
         self._snap_index += 1
         return path
 
-    @staticmethod
-    def _tol(t):
-        return 1e-12 * max(1.0, abs(t))
-
     def run(self, progress=False, callback=None, opened=False):
         """Step to t_end with the serial driver's dt caps (output times hit
         exactly), writing snapshots and conserved.csv on rank 0; callback(run)
@@ -612,18 +617,19 @@ class MPIRun:
         log(self.history[-1])
         if self.snapshots:
             self.write_snapshot()
+        def after_step(run):
+            row = self.conserved()
+            self.history.append(row)
+            log(row)
+            if callback is not None:
+                callback(self)
+            if progress and self.rank == 0 and self.steps % 50 == 0:
+                print("step %d t = %.6g (retries %d)" % (self.steps, self.time, self.retries),
+                      flush=True)
+
         try:
             for t_out in self.output_times:
-                while self.time < t_out - self._tol(t_out):
-                    self.step(min(self.dt_max, t_out - self.time))
-                    row = self.conserved()
-                    self.history.append(row)
-                    log(row)
-                    if callback is not None:
-                        callback(self)
-                    if progress and self.rank == 0 and self.steps % 50 == 0:
-                        print("step %d t = %.6g (retries %d)" % (self.steps, self.time, self.retries),
-                              flush=True)
+                advance(self, t_out, self.dt_max, on_step=after_step)
                 if self.snapshots:
                     self.write_snapshot()
         finally:

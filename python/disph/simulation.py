@@ -198,22 +198,23 @@ class Simulation:
                        bar_format="{desc}: {percentage:3.0f}%|{bar}| t={n:.4g}/{total:.4g} [{elapsed}<{remaining}{postfix}]")
         t0 = _time.perf_counter()
         steps0 = self.steps
+
+        def after_step(ctx):
+            self._log()
+            if bar is not None:
+                el = _time.perf_counter() - t0
+                bar.n = min(self.time, t_end)
+                bar.set_postfix_str("step %d, %.1f steps/s" % (
+                    self.steps, (self.steps - steps0) / el if el > 0 else 0.0), refresh=False)
+                bar.update(0)
+            if callback is not None:
+                callback(self)
+
         try:
             for t_out in pending:
                 if t_out > t_end + self._tol(t_end):
                     break
-                while self.time < t_out - self._tol(t_out):
-                    dt_cap = min(self.dt_max, t_out - self.time)
-                    self.ctx.step(dt_cap)
-                    self._log()
-                    if bar is not None:
-                        el = _time.perf_counter() - t0
-                        bar.n = min(self.time, t_end)
-                        bar.set_postfix_str("step %d, %.1f steps/s" % (
-                            self.steps, (self.steps - steps0) / el if el > 0 else 0.0), refresh=False)
-                        bar.update(0)
-                    if callback is not None:
-                        callback(self)
+                advance(self.ctx, t_out, self.dt_max, on_step=after_step)
                 if self.snapshots and (t_out in self.output_times):
                     last = abs(t_out - self.t_end) <= self._tol(self.t_end)
                     self.write_snapshot(checkpoint=self.checkpoints == "all"

@@ -14,6 +14,7 @@ import numpy as np
 
 from .. import errors as _err
 from .. import scenes as _scenes
+from ..simulation import advance
 from .fmt import _short
 from .problem import Problem
 from .runner import Formulation, run_scene
@@ -22,6 +23,10 @@ from .square import square_errors
 
 def _accepts_eos(form):
     return form.scheme != "disph"
+
+
+class _StepCap(Exception):
+    pass
 
 
 EOS_FORMS_TEXT = ("  Run with every formulation that takes a non-ideal EOS (ssph, gdisph, "
@@ -34,9 +39,16 @@ def _run_capped(scene, form, t_end, max_steps, threads=1, **params):
     max_steps steps or at the first library error (for the probes)."""
     ctx = scene.make_context(scheme=form.scheme, threads=threads, gradh=form.gradh, **params)
     msg = ""
+
+    def cap(c):
+        if c.stat("steps") >= max_steps:
+            raise _StepCap
+
     try:
-        while ctx.stat("time") < t_end * (1 - 1e-12) and ctx.stat("steps") < max_steps:
-            ctx.step(t_end - ctx.stat("time"))
+        if max_steps > 0:
+            advance(ctx, t_end, on_step=cap)
+    except _StepCap:
+        pass
     except _err.DisphError as e:
         msg = "%s: %s" % (type(e).__name__, str(e))
     frac = ctx.stat("time") / t_end

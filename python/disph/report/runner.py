@@ -1,8 +1,9 @@
 """Running one simulation of the report and one problem's ladder.
 
-``Formulation`` names a scheme with or without grad-h terms (the CSV
-``scheme`` column), ``run_scene`` runs one scene to its end time and times
-it, ``run_problem`` runs a problem's whole ladder for every formulation and
+``Formulation`` (:class:`disph.formulation.Formulation`) names a scheme with
+or without grad-h terms (the CSV ``scheme`` column), ``run_scene`` runs one
+scene to its end time (:func:`disph.simulation.advance`) and times it,
+``run_problem`` runs a problem's whole ladder for every formulation and
 measures each run.
 """
 from __future__ import annotations
@@ -11,29 +12,8 @@ import time
 from dataclasses import dataclass, field
 
 from .. import errors as _err
-
-# ---------------------------------------------------------------------------
-# Formulations
-# ---------------------------------------------------------------------------
-
-
-@dataclass(frozen=True)
-class Formulation:
-    label: str     # CSV "scheme" column: "ssph", "ssph_gradh", "disph", "disph_gradh", ...
-    scheme: str    # library scheme name
-    gradh: bool
-
-
-def formulations():
-    """Every formulation of the loaded library: each scheme without and with
-    grad-h terms, in the library's scheme order."""
-    from ..core import SCHEME_IDS
-
-    out = []
-    for name, _sid in sorted(SCHEME_IDS.items(), key=lambda kv: kv[1]):
-        for gradh in (False, True):
-            out.append(Formulation(name + ("_gradh" if gradh else ""), name, gradh))
-    return out
+from ..formulation import Formulation, formulations  # noqa: F401  (disph.report.Formulation)
+from ..simulation import advance
 
 
 # ---------------------------------------------------------------------------
@@ -53,14 +33,6 @@ class RunResult:
     message: str = ""
 
 
-def _advance(ctx, t_target):
-    t = ctx.stat("time")
-    tol = 1e-12 * max(1.0, abs(t_target))
-    while t < t_target - tol:
-        ctx.step(t_target - t)
-        t = ctx.stat("time")
-
-
 def run_scene(scene, form, t_end, threads=1, kernel="cubic", sample_times=(), sampler=None,
               params=None):
     """Run ``scene`` with formulation ``form`` to ``t_end``.
@@ -71,18 +43,19 @@ def run_scene(scene, form, t_end, threads=1, kernel="cubic", sample_times=(), sa
     context's DISPH_STAT_LIB_SECONDS.  ``sampler(ctx, t)`` is called at each
     of ``sample_times`` (and its result kept).  A library error ends the run
     and is reported in ``message`` (ok = False)."""
-    params = dict(params or {})
+    run = dict(form.params)
+    run.update(params or {})
     t0 = time.perf_counter()
     ctx = None
     samples = []
     try:
         ctx = scene.make_context(scheme=form.scheme, kernel=kernel, threads=threads,
-                                 gradh=form.gradh, **params)
+                                 gradh=form.gradh, **run)
         for ts in sorted(t for t in sample_times if t <= t_end):
-            _advance(ctx, ts)
+            advance(ctx, ts)
             if sampler is not None:
                 samples.append((float(ctx.stat("time")), sampler(ctx, ts)))
-        _advance(ctx, t_end)
+        advance(ctx, t_end)
         ctx.compute_density()
         state = {k: ctx.get(k) for k in ("pos", "vel", "u", "h", "rho", "p")}
         wall = time.perf_counter() - t0

@@ -41,6 +41,7 @@ from .core import (
     tillotson_params,
     eos_info,
     scheme_ghost_fields,
+    scheme_info,
     EOS_IDS,
     version_number,
     version_string,
@@ -78,7 +79,7 @@ from .exact import sedov  # noqa: F401,E402
 __version__ = "0.3.0"
 
 __all__ = [
-    "Context", "tillotson_params", "eos_info", "scheme_ghost_fields", "EOS_IDS", "Simulation", "Scene", "SCENES", "get_scene",
+    "Context", "tillotson_params", "eos_info", "scheme_ghost_fields", "scheme_info", "EOS_IDS", "Simulation", "Scene", "SCENES", "get_scene",
     "DisphError", "DisphValueError", "DisphTypeError", "DisphMemoryError",
     "DisphStateError", "DisphConvergenceError", "DisphUnsupportedError", "DisphNonPhysicalError",
     "version_number", "version_string", "abi_version", "build_info", "status_string",

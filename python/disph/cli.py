@@ -23,6 +23,7 @@ from __future__ import annotations
 import argparse
 import sys
 
+from .core import SCHEME_IDS, scheme_info
 # the configuration `run` uses for a scene lives with the scenes (disph.cli.run_configuration
 # is the same function)
 from .scenes.registry import run_configuration  # noqa: F401
@@ -57,7 +58,7 @@ def build_parser():
     r.add_argument("--params", default=None, help="parameter file (YAML) for --ics")
     r.add_argument("--restart", default=None,
                    help="continue from a snapshot with a checkpoint (bitwise, same library)")
-    r.add_argument("--scheme", default=None, choices=["ssph", "disph", "gdisph", "disph_eos"],
+    r.add_argument("--scheme", default=None, choices=list(SCHEME_IDS),
                    help="formulation (default: the scene's own, else disph)")
     r.add_argument("--kernel", default=None, help="kernel (default: the scene's, else cubic)")
     r.add_argument("--n", type=int, default=None, help="resolution (scene-specific meaning)")
@@ -105,7 +106,8 @@ def unsuitable(scene, scheme, zeta=None):
     report), or None: DISPH with zeta = 1 (disph, and disph_eos for an ideal
     gas) on a point explosion."""
     point_explosion = scene.metadata.get("reference") == "sedov" or scene.name == "sedov"
-    zeta1 = scheme in ("disph", "disph_eos") or (scheme == "gdisph" and zeta == 1.0)
+    info = scheme_info(scheme)
+    zeta1 = info["zeta"] == 1.0 or (info["zeta_param"] and zeta == 1.0)
     if point_explosion and zeta1 and not getattr(scene, "materials", None):
         return ("%s (zeta = 1) fails on a point explosion: the cold gas next to the hot centre is "
                 "heated ahead of the shock and the density error does not fall with resolution "

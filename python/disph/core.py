@@ -34,7 +34,7 @@ from .tables import (  # noqa: F401
     PARAM_NAMES, SCHEME_IDS, STAT_IDS, TILLOTSON_MATERIALS, _POSITIVE, _check_static,
     _ghost_pass, abi_version, build_info, eos_info, field_components, field_id, field_name,
     kernel_id, kernel_name, param_bounds, param_default, param_id, param_info, param_name,
-    scheme_ghost_fields, scheme_id, scheme_name, status_string, tillotson_params,
+    scheme_ghost_fields, scheme_id, scheme_info, scheme_name, status_string, tillotson_params,
     version_number, version_string)
 
 

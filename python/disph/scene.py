@@ -6,7 +6,8 @@ problem.  The scene functions of :mod:`disph.scenes` build them,
 A Scene with ``materials = {id: (eos, {params})}`` and a per-particle
 ``material`` array gets those EOS in make_context (Context.set_material,
 then set_field('material', ...)); the formulations with an evolved weight
-(gdisph, disph_eos) start from Z = (P_EOS(rho0, u) + P_REF)^zeta m / rho0
+(``"z"`` in :func:`disph.core.scheme_info`'s ``evolved_fields``: gdisph,
+disph_eos) start from Z = (P_EOS(rho0, u) + P_REF)^zeta m / rho0
 (:func:`eos_initial_z`).
 """
 from __future__ import annotations
@@ -17,7 +18,7 @@ from typing import Callable, Optional
 import numpy as np
 
 from . import kernels
-from .core import Context
+from .core import Context, scheme_info
 
 # the library's default neighbour numbers (disph_kernel_default_ngb), used
 # only for the starting guess of h (the library solves h itself)
@@ -89,10 +90,13 @@ class Scene:
                           self.h_guess(kernel, kw.get("ngb")), flags=self.flags)
         if self.material is not None:
             ctx.set_field("material", self.material)
-        if self.materials and scheme in ("gdisph", "disph_eos") and self.rho0 is not None:
-            ctx.set_field("z", eos_initial_z(self, ctx))
-        elif scheme == "gdisph" and self.rho0 is not None:
-            ctx.set_field("z", self.initial_z(ctx.get_param("zeta"), u))
+        info = scheme_info(scheme)
+        if self.rho0 is not None and "z" in info["evolved_fields"]:
+            # the evolved weight from the set-up's own density, not the SSPH start
+            if self.materials:
+                ctx.set_field("z", eos_initial_z(self, ctx))
+            elif info["zeta_param"]:
+                ctx.set_field("z", self.initial_z(ctx.get_param("zeta"), u))
         return ctx
 
     def initial_u(self, scheme="disph", kernel="cubic", **overrides):
@@ -126,7 +130,9 @@ def eos_initial_z(scene, ctx):
     each particle's material (zeta = 1 for disph_eos): the evolved weight of
     gdisph / disph_eos for the scene's own density rather than the library's
     SSPH start."""
-    zeta = 1.0 if ctx.scheme == "disph_eos" else ctx.get_param("zeta")
+    info = scheme_info(ctx.scheme)
+    fixed = "z" in info["evolved_fields"] and not info["zeta_param"]
+    zeta = info["zeta"] if fixed else ctx.get_param("zeta")
     pref, pfl = ctx.get_param("p_ref"), ctx.get_param("p_floor")
     mat = np.zeros(scene.n, dtype=np.int32) if scene.material is None else scene.material
     P = np.empty(scene.n)

@@ -229,6 +229,18 @@ def fields_from_context(ctx, include_outputs=True):
     return out
 
 
+def _scheme_description(scheme):
+    """The scheme's text for /HydroScheme (scheme_info's description, else
+    the name as given)."""
+    from .core import scheme_info
+    from .errors import DisphError
+
+    try:
+        return scheme_info(scheme)["description"] or scheme
+    except DisphError:  # not a scheme of the loaded library
+        return scheme
+
+
 def _writer_version():
     from . import __version__
 
@@ -306,10 +318,7 @@ def write_snapshot(path, fields, *, time, dim, box, periodic, scheme, kernel, pa
             for k, v in sorted(params.items()):
                 par.attrs["DISPH:%s" % k] = np.bytes_(repr(float(v)))
             hs = f.create_group("HydroScheme")
-            hs.attrs["Scheme"] = np.bytes_({"disph": "Density-independent SPH (Saitoh & Makino 2013)",
-                                            "gdisph": "Generalised DISPH, y = P^zeta (Saitoh & "
-                                                      "Makino 2013 sect. 3), Z evolved",
-                                            "ssph": "Standard density-energy SPH"}.get(scheme, scheme))
+            hs.attrs["Scheme"] = np.bytes_(_scheme_description(scheme))
             hs.attrs["Kernel function"] = np.bytes_(kernel)
             hs.attrs["Dimension"] = _attr_array(dim, np.int32)
             hs.attrs["Adiabatic index"] = _attr_array(params.get("gamma", np.nan), np.float64)

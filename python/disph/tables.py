@@ -3,8 +3,10 @@
 Parameter, field, statistic, scheme, kernel and EOS names with their ids,
 all read from the cdef enums and the library's own name functions, and the
 library-level queries (version, build, parameter bounds and defaults, ghost
-field lists, Tillotson materials).  Everything here is re-exported by
-:mod:`disph.core` and :mod:`disph`.
+field lists, Tillotson materials).  :func:`scheme_info` is the one place
+the Python side asks what a formulation does: every behaviour that depends
+on the scheme goes through it, never through a test of the scheme's name.
+Everything here is re-exported by :mod:`disph.core` and :mod:`disph`.
 """
 from __future__ import annotations
 
@@ -274,3 +276,66 @@ def tillotson_params(name):
 def _check_static(rc, what):
     if rc != _err.OK:
         raise _err.error_for(rc, "%s failed: %s" % (what, status_string(rc)))
+
+
+
+# ---------------------------------------------------------------------------
+# What a formulation does
+# ---------------------------------------------------------------------------
+
+#: What the loaded library does not (yet) say about each scheme, by its
+#: library name.  ``zeta``: the fixed exponent of the pressure weight of the
+#: volume element (DISPH's zeta = 1), None where there is none (SSPH) or
+#: where DISPH_PARAM_ZETA sets it (``zeta_param``: GDISPH); ``description``:
+#: the scheme's text in a snapshot's /HydroScheme (None: its name);
+#: ``ideal_gas_equivalent``: the scheme this one reduces to for an ideal gas
+#: (DISPH_EOS: DISPH; the same equations, results equal to rounding).  disph_scheme_info (a later ABI query) will
+#: replace this table inside :func:`scheme_info`.
+_SCHEME_TABLE = {
+    "ssph": dict(evolved_fields=("pos", "vel", "u"), takes_eos=True, zeta=None, zeta_param=False,
+                 description="Standard density-energy SPH", ideal_gas_equivalent=None),
+    "disph": dict(evolved_fields=("pos", "vel", "u"), takes_eos=False, zeta=1.0, zeta_param=False,
+                  description="Density-independent SPH (Saitoh & Makino 2013)",
+                  ideal_gas_equivalent=None),
+    "gdisph": dict(evolved_fields=("pos", "vel", "u", "z"), takes_eos=True, zeta=None,
+                   zeta_param=True,
+                   description="Generalised DISPH, y = P^zeta (Saitoh & Makino 2013 sect. 3), "
+                               "Z evolved",
+                   ideal_gas_equivalent=None),
+    "disph_eos": dict(evolved_fields=("pos", "vel", "u", "z"), takes_eos=True, zeta=1.0,
+                      zeta_param=False, description=None, ideal_gas_equivalent="disph"),
+}
+# a scheme of a newer library that the table does not know yet
+_SCHEME_UNKNOWN = dict(evolved_fields=("pos", "vel", "u"), takes_eos=True, zeta=None,
+                       zeta_param=False, description=None, ideal_gas_equivalent=None)
+
+
+def scheme_info(scheme):
+    """What the formulation ``scheme`` (a name or an id) does, as a new dict:
+
+    * ``name``, ``id``: the library's name and id;
+    * ``evolved_fields``: the per-particle fields disph_step integrates
+      (list of field names; ``"z"`` for the schemes with an evolved weight);
+    * ``takes_eos``: whether it runs with non-ideal materials (DISPH refuses
+      them);
+    * ``ghost_fields_density``, ``ghost_fields_force``: what a read-only
+      ghost needs before the density and the force pass
+      (disph_scheme_ghost_fields);
+    * ``zeta``: the fixed exponent of its pressure weight (1.0 for DISPH and
+      DISPH_EOS), None for none (SSPH) or a parameter-set one;
+      ``zeta_param``: DISPH_PARAM_ZETA sets it (GDISPH);
+    * ``description``: its text in a snapshot header (None: the name);
+    * ``ideal_gas_equivalent``: the scheme it reduces to for an ideal gas
+      (the same equations, results equal to rounding), or None.
+
+    This is the one function through which the Python side decides anything
+    by formulation."""
+    sid = scheme_id(scheme)
+    name = cstr(lib.disph_scheme_name(sid))
+    t = _SCHEME_TABLE.get(name, _SCHEME_UNKNOWN)
+    out = {"name": name, "id": sid}
+    for k, v in t.items():
+        out[k] = list(v) if isinstance(v, tuple) else v
+    out["ghost_fields_density"] = list(scheme_ghost_fields(sid, "density"))
+    out["ghost_fields_force"] = list(scheme_ghost_fields(sid, "forces"))
+    return out

@@ -469,3 +469,42 @@ def test_state_records_without_current_forces(lattice2d):
     st[5, oa + 1] = np.nan
     with pytest.raises(disph.DisphValueError, match=r"record 5: acc\[1\] = nan is not finite"):
         other.ghost_unpack("state", np.arange(n), st)
+
+
+def test_scheme_info_agrees_with_the_library(lattice2d):
+    """disph.scheme_info: what each formulation of the loaded library does,
+    checked against what the library itself does with it."""
+    pos, vel, u, h = lattice2d["pos"], lattice2d["vel"], lattice2d["u"], lattice2d["h"]
+    m = lattice2d["mass"]
+    for name, sid in disph.SCHEME_IDS.items():
+        info = disph.scheme_info(name)
+        assert info == disph.scheme_info(sid) == disph.core.scheme_info(name.upper())
+        assert info["name"] == name and info["id"] == sid
+        assert info["ghost_fields_density"] == list(disph.scheme_ghost_fields(name, "density"))
+        assert info["ghost_fields_force"] == list(disph.scheme_ghost_fields(name, "forces"))
+        assert {"pos", "vel", "u"} <= set(info["evolved_fields"])
+        # an evolved weight is state that a ghost must carry into the density pass
+        assert ("z" in info["evolved_fields"]) == ("z" in info["ghost_fields_density"]), name
+        # takes_eos: a non-ideal material runs, or the density pass refuses it
+        with disph.Context(scheme=name, dim=2, box=1.0, periodic=True) as ctx:
+            ctx.set_material(0, "stiffened", gamma=4.4, p_inf=0.1)
+            ctx.set_particles(pos, vel, m, u, h)
+            if info["takes_eos"]:
+                ctx.compute_density()
+            else:
+                with pytest.raises(disph.DisphUnsupportedError):
+                    ctx.compute_density()
+        # zeta_param: DISPH_PARAM_ZETA changes the run of this scheme and no other
+        runs = []
+        for zeta in (0.5, 1.0):
+            with disph.Context(scheme=name, dim=2, box=1.0, periodic=True, zeta=zeta) as ctx:
+                ctx.set_particles(pos, vel, m, u, h)
+                for _ in range(3):
+                    ctx.step(1.0)
+                runs.append(ctx.get("u"))
+        assert np.array_equal(*runs) != info["zeta_param"], name
+        assert (info["zeta"] is None) == (info["zeta_param"] or name == "ssph")
+        assert info["ideal_gas_equivalent"] in (None, *disph.SCHEME_IDS)
+    assert disph.scheme_info("disph_eos")["ideal_gas_equivalent"] == "disph"
+    with pytest.raises(disph.DisphValueError):
+        disph.scheme_info("nope")

@@ -60,6 +60,7 @@ import os
 import sys
 import time
 
+from ..core import SCHEME_IDS, scheme_info
 from . import eos, gresho, kh, kh_mcnally, rt, sedov, sod, square
 from .csvio import CSV_COLUMNS, fitted_orders, read_csv, series, write_csv  # noqa: F401
 from .eos import (_impact_measure, _impact_sample_times, _impact_sampler,  # noqa: F401
@@ -92,10 +93,11 @@ PROBLEMS = {p.name: p for mod in (sod, sedov, square, gresho, kh, rt, eos, kh_mc
 # ---------------------------------------------------------------------------
 
 
-#: in full mode the ideal-gas problems leave these schemes out: DISPH_EOS
-#: with an ideal gas is DISPH (the quick report runs both, and
+#: in full mode the ideal-gas problems leave these schemes out: those that
+#: reduce to another one for an ideal gas (scheme_info's
+#: ideal_gas_equivalent: DISPH_EOS is DISPH; the quick report runs both, and
 #: tests/python/test_report.py checks that their errors are identical)
-FULL_SKIP_IDEAL = ("disph_eos",)
+FULL_SKIP_IDEAL = tuple(n for n in SCHEME_IDS if scheme_info(n)["ideal_gas_equivalent"])
 
 
 def problem_formulations(problem, forms, quick, schemes=None):

@@ -14,6 +14,7 @@ import numpy as np
 
 from .. import errors as _err
 from .. import scenes as _scenes
+from ..core import scheme_info
 from ..simulation import advance
 from .fmt import _short
 from .problem import Problem
@@ -22,7 +23,7 @@ from .square import square_errors
 
 
 def _accepts_eos(form):
-    return form.scheme != "disph"
+    return scheme_info(form.scheme)["takes_eos"]
 
 
 class _StepCap(Exception):

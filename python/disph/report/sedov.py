@@ -15,7 +15,9 @@ from __future__ import annotations
 import numpy as np
 
 from .. import scenes as _scenes
+from ..core import scheme_info
 from ..exact import sedov as _sedov
+from ..formulation import formulations
 from .fmt import _g, _last
 from .measures import fit_order, l1_mean, mass_density
 from .problem import Problem
@@ -50,8 +52,9 @@ def sedov_shock_radius(r, rho, dr, r_max):
 #: shells of one lattice spacing out to min(1.5 R, SEDOV_BINNED_RMAX): the
 #: shells past 0.5 would be cut by the box
 SEDOV_BINNED_RMAX = 0.5
-#: the formulations with zeta = 1 DISPH weights (no order is judged for them)
-ZETA1 = ("disph", "disph_gradh", "disph_eos", "disph_eos_gradh")
+#: the formulations with zeta = 1 DISPH weights (no order is judged for them):
+#: disph, disph_gradh, disph_eos, disph_eos_gradh
+ZETA1 = tuple(f.label for f in formulations() if scheme_info(f.scheme)["zeta"] == 1.0)
 #: full mode: zeta = 1 DISPH stops at 32^3.  Its blown-up densities make its
 #: steps short: one run at 48^3 had not finished after 8 minutes on the
 #: shared machine, against 87 s for SSPH with grad-h; it is exempt from the
@@ -123,7 +126,12 @@ SEDOV_LAG_SETTINGS = (
 )
 
 
-def sedov_lag_probe(quick, threads, scheme="ssph"):
+#: the formulation whose shock-radius lag the probe and the notes follow (a
+#: choice of what to measure, not a property of the scheme)
+SEDOV_LAG_FORM = "ssph"
+
+
+def sedov_lag_probe(quick, threads, scheme=SEDOV_LAG_FORM):
     """SSPH's shock radius (and binned density error) at one n with each
     viscosity setting of SEDOV_LAG_SETTINGS: [(label, params, R_rel,
     rho_binned_l1, wall_s, message)]."""
@@ -172,7 +180,7 @@ def _sedov_probe(forms, quick, threads):
     inject = _probe_runs(lambda: _scenes.sedov_taylor(n=n, t_end=SEDOV_T_END), forms, SEDOV_T_END,
                        threads, "Probe (this run): the scene's default injection over 48 "
                        "neighbours at n = %d" % n)
-    if not any(f.label == "ssph" for f in forms):
+    if not any(f.label == SEDOV_LAG_FORM for f in forms):
         return inject
     return inject + "\n\n" + _sedov_lag_text(*sedov_lag_probe(quick, threads))
 
@@ -279,7 +287,7 @@ def sedov_order_notes(problem, records, forms):
                     ", ".join("%s %s" % (k, _g((_last(records, "sedov", k) or {}).get(
                         "extra", {}).get("rho_own_max"))) for k in exempt)))
                 if exempt else ""))
-    lag = sorted((r for r in records if r["problem"] == "sedov" and r["scheme"] == "ssph"
+    lag = sorted((r for r in records if r["problem"] == "sedov" and r["scheme"] == SEDOV_LAG_FORM
                   and r["ok"] and "R_rel" in r["extra"]), key=lambda r: r["n"])
     if lag:
         out.append("**SSPH's shock radius against n** (R_peak / R - 1): %s; fitted order of "

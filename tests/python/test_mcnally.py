@@ -1,6 +1,6 @@
 """disph.exact.mcnally (McNally, Lyra & Passy 2012 KH set-up, mode amplitude and the
 committed grid-code reference) and the Godunov solver that made the reference
-(report/reference/kh_mcnally/godunov.py, imported by path)."""
+(tools/kh_mcnally_reference/godunov.py, imported by path)."""
 import importlib.util
 import os
 
@@ -10,12 +10,12 @@ import pytest
 from disph.exact import RiemannSolver, mcnally
 
 REPO = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
-REF_DIR = os.path.join(REPO, "report", "reference", "kh_mcnally")
+TOOLS = os.path.join(REPO, "tools", "kh_mcnally_reference")  # the scripts that made it
 K = 4.0 * np.pi
 
 
 def _godunov():
-    spec = importlib.util.spec_from_file_location("kh_godunov", os.path.join(REF_DIR, "godunov.py"))
+    spec = importlib.util.spec_from_file_location("kh_godunov", os.path.join(TOOLS, "godunov.py"))
     mod = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mod)
     return mod
@@ -227,7 +227,7 @@ def test_godunov_second_order_on_smooth_advection():
 # ------------------------------------------------------- linear theory ----
 def _linear():
     pytest.importorskip("scipy")
-    spec = importlib.util.spec_from_file_location("kh_linear", os.path.join(REF_DIR, "linear.py"))
+    spec = importlib.util.spec_from_file_location("kh_linear", os.path.join(TOOLS, "linear.py"))
     mod = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mod)
     return mod

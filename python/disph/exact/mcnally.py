@@ -1,7 +1,8 @@
 """The well-posed Kelvin-Helmholtz test of McNally, Lyra & Passy (2012,
 ApJS 201, 18; arXiv:1111.1764): smooth initial profiles, the seeded mode's
 amplitude M(t), and the grid-code reference M(t) committed with this
-repository (report/reference/kh_mcnally/, made by the Godunov solver there).
+repository (report/reference/kh_mcnally/, made by the Godunov solver of
+tools/kh_mcnally_reference/).
 
 Set-up (periodic unit box, gamma = 5/3, uniform P = 2.5, rho1 = 1, rho2 = 2,
 U1 = +0.5, U2 = -0.5, L = 0.025, rho_m = (rho1 - rho2)/2, U_m = (U1 - U2)/2)::
@@ -45,7 +46,7 @@ K_MODE = 4.0 * np.pi          # two wavelengths in the unit box
 
 #: Linear growth rate (e-folding rate of v_y) of the seeded k = 4 pi mode for
 #: these profiles: compressible, periodic box, the mirror class McNally's seed
-#: excites (report/reference/kh_mcnally/linear.py; shooting, rtol 1e-12, and
+#: excites (tools/kh_mcnally_reference/linear.py; shooting, rtol 1e-12, and
 #: Fourier collocation converging to it as n^-2).  The other class grows at
 #: 2.8068, one interface alone on an infinite line at 2.8193.
 LINEAR_GROWTH_RATE = 2.83187

@@ -2,7 +2,7 @@
 KH mixing runs (kh_mixing.jsonl from kh_mixing.py) and the blob runs
 (blob.jsonl from blob.py).
 
-    python report/kh_sph/plots.py [--dir report/kh_sph]
+    python tools/kh_sph/plots.py [--dir report/kh_sph]
 
 Writes kh_mcnally_M.png, kh_mcnally_errors.md, kh_mixing.png, kh_maps_*.png,
 blob_fraction.png into --dir.

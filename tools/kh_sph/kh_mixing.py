@@ -5,7 +5,7 @@ mass-weighted SPH mean of the initial-band indicator, on a 128^2 grid, lies
 between 0.1 and 0.9) at t = 1, 2, 3, and the seeded mode's amplitude
 (disph.analysis.kh_mode_amplitude) every 0.1.
 
-    python report/kh_sph/kh_mixing.py --scene kh --n 64 --schemes ssph,disph --av default,cd
+    python tools/kh_sph/kh_mixing.py --scene kh --n 64 --schemes ssph,disph --av default,cd
 
 One JSON line per run goes to --out; the particle positions and colours at
 t = 0, 1, 2, 3 to an .npz next to it (for kh_plots.py).

@@ -3,8 +3,8 @@ kernels and resolutions (issue 9).  Each run appends one JSON line to the
 output file, so a sweep can be interrupted and resumed (runs already in the
 file are skipped).
 
-    python report/kh_sph/sweep.py --n 64 --out report/kh_sph/runs.jsonl
-    python report/kh_sph/sweep.py --n 128 --schemes disph,gdisph --av cd,balsara ...
+    python tools/kh_sph/sweep.py --n 64 --out report/kh_sph/runs.jsonl
+    python tools/kh_sph/sweep.py --n 128 --schemes disph,gdisph --av cd,balsara ...
 """
 import argparse
 import json

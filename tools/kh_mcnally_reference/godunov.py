@@ -31,14 +31,14 @@ np.roll.
 
 Run (from the repository root)::
 
-    python report/reference/kh_mcnally/godunov.py --n 256 --t-end 2.0
-    python report/reference/kh_mcnally/godunov.py --n 512 --t-end 2.0 --png
+    python tools/kh_mcnally_reference/godunov.py --n 256 --t-end 2.0
+    python tools/kh_mcnally_reference/godunov.py --n 512 --t-end 2.0 --png
 
 which writes report/reference/kh_mcnally/M_N<n>.csv (columns t,M, every 0.05)
 and M_N<n>.json (wall time, steps, scheme parameters); --png adds a density
 map at t = 1.5 (rho_N<n>_t1.5.png).
 
-The set-up and the mode amplitude M are those of python/disph/mcnally.py
+The set-up and the mode amplitude M are those of python/disph/exact/mcnally.py
 (imported from the package source next to this file's repository root when
 available; a copy of the two formulas is not kept here on purpose).
 """
@@ -53,7 +53,9 @@ import time
 import numpy as np
 
 HERE = os.path.dirname(os.path.abspath(__file__))
-REPO = os.path.abspath(os.path.join(HERE, "..", "..", ".."))
+REPO = os.path.abspath(os.path.join(HERE, "..", ".."))
+#: where the reference tables go (the report's output folder)
+OUT = os.path.join(REPO, "report", "reference", "kh_mcnally")
 
 
 # ---------------------------------------------------------------- state ----
@@ -212,7 +214,7 @@ class Euler2D:
 
 # ------------------------------------------------------- KH (McNally) ----
 def _import_mcnally():
-    """disph.mcnally from the repository's python/ directory (loaded by path,
+    """disph.exact.mcnally from the repository's python/ directory (loaded by path,
     so the C library need not be built to run the reference)."""
     import importlib.util
     path = os.path.join(REPO, "python", "disph", "exact", "mcnally.py")
@@ -223,7 +225,7 @@ def _import_mcnally():
 
 
 def run_kh(n, t_end=2.0, every=0.05, cfl=0.4, limiter="mc", png=False, png_time=1.5,
-           outdir=HERE, tag=None, verbose=True, seed=None):
+           outdir=OUT, tag=None, verbose=True, seed=None):
     mc = _import_mcnally()
     sim = Euler2D(n, n, gamma=mc.GAMMA, cfl=cfl, limiter=limiter)
     rho, vx = mc.initial_conditions(sim.Y)
@@ -265,7 +267,7 @@ def run_kh(n, t_end=2.0, every=0.05, cfl=0.4, limiter="mc", png=False, png_time=
                 mass_rel_change=float(abs(sim.U[0].sum() - mass0) / mass0),
                 energy_rel_change=float(abs(sim.U[3].sum() - e0) / e0),
                 numpy=np.__version__, python=sys.version.split()[0],
-                command="python report/reference/kh_mcnally/godunov.py --n %d --t-end %g%s%s%s%s"
+                command="python tools/kh_mcnally_reference/godunov.py --n %d --t-end %g%s%s%s%s"
                         % (n, t_end, " --limiter %s" % limiter if limiter != "mc" else "",
                            " --seed %g" % seed if seed != mc.SEED_AMPLITUDE else "",
                            " --tag %s" % tag if tag != "N%d" % n else "",
@@ -305,7 +307,7 @@ def main(argv=None):
     ap.add_argument("--seed", type=float, default=None,
                     help="v_y seed amplitude (default McNally's 0.01; small values for the linear phase)")
     ap.add_argument("--png", action="store_true", help="density map at t = 1.5")
-    ap.add_argument("--outdir", default=HERE)
+    ap.add_argument("--outdir", default=OUT)
     ap.add_argument("--tag", default=None, help="output name M_<tag>.csv (default N<n>)")
     ap.add_argument("--time-steps", type=int, default=0,
                     help="only time this many steps and print an estimate of the full run")

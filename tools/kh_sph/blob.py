@@ -5,7 +5,7 @@ DISPH.  The fraction is computed twice: with each formulation's own density
 ('own') and with the SSPH mass density of the particles (cubic spline, no
 grad-h: disph.report.mass_density, 'common'), the same ruler for both.
 
-    python report/kh_sph/blob.py --n 2 --schemes ssph,disph
+    python tools/kh_sph/blob.py --n 2 --schemes ssph,disph
 """
 import argparse
 import json

@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """Linear growth rate of the seeded k = 4 pi mode of the McNally, Lyra &
-Passy (2012) Kelvin-Helmholtz set-up (python/disph/mcnally.py): the
+Passy (2012) Kelvin-Helmholtz set-up (python/disph/exact/mcnally.py): the
 compressible Euler equations linearised about rho0(y), U(y) = v_x0(y),
 uniform P0 = 2.5, gamma = 5/3, with perturbations f(y) exp(i k x + sigma t):
 
@@ -34,8 +34,8 @@ P0 is uniform and there is no gravity).  Two independent solutions:
 
 Run (from the repository root)::
 
-    python report/reference/kh_mcnally/linear.py            # table, ~1 min
-    python report/reference/kh_mcnally/linear.py --fit report/reference/kh_mcnally/M_N512.csv
+    python tools/kh_mcnally_reference/linear.py            # table, ~1 min
+    python tools/kh_mcnally_reference/linear.py --fit report/reference/kh_mcnally/M_N512.csv
 """
 from __future__ import annotations
 
@@ -49,7 +49,7 @@ from scipy import linalg, optimize
 from scipy.integrate import solve_ivp
 
 HERE = os.path.dirname(os.path.abspath(__file__))
-REPO = os.path.abspath(os.path.join(HERE, "..", "..", ".."))
+REPO = os.path.abspath(os.path.join(HERE, "..", ".."))
 
 GAMMA = 5.0 / 3.0
 P0 = 2.5
@@ -243,7 +243,7 @@ def linear_mode_amplitude(times, n=512, L=L0, k=K, seed=0.01):
     """M(t) of the linearised problem started from McNally's seed
     (u = p = 0, v_y = seed sin(k x), i.e. v-hat = -i seed), on the periodic
     box with n Fourier points: q(t) = exp(A t) q(0) (scipy expm_multiply).
-    With v_y = Re(v-hat(y) e^{ikx}) the amplitude of disph.mcnally reduces to
+    With v_y = Re(v-hat(y) e^{ikx}) the amplitude of disph.exact.mcnally reduces to
     M = |sum_j d_j v-hat_j| / sum_j d_j (d_j the y-weights)."""
     from scipy.sparse.linalg import expm_multiply
     A, y = box_operator(n, L, k)

@@ -22,6 +22,7 @@ default: the number of CPUs).
 import concurrent.futures
 import glob
 import os
+import re
 import shlex
 import shutil
 import subprocess
@@ -175,6 +176,22 @@ def compile_libdisph(root, out_path, build_temp):
     os.replace(tmp_out, out_path)  # never leave a half-written library behind
 
 
+def header_version(root=None):
+    """The package version, "MAJOR.MINOR.PATCH" of the DISPH_VERSION_* macros
+    of disph.h (pyproject.toml declares the version dynamic): written once."""
+    root = root or _require_root()
+    parts = {}
+    with open(os.path.join(root, "include", "disph.h")) as f:
+        for line in f:
+            m = re.match(r"#define DISPH_VERSION_(MAJOR|MINOR|PATCH)\s+(\d+)\b", line)
+            if m:
+                parts[m.group(1)] = int(m.group(2))
+    if len(parts) != 3:
+        raise SystemExit("disph: %s/include/disph.h has no DISPH_VERSION_MAJOR/MINOR/PATCH"
+                         % root)
+    return "%d.%d.%d" % (parts["MAJOR"], parts["MINOR"], parts["PATCH"])
+
+
 def _abi_version(root):
     with open(os.path.join(root, "include", "disph.h")) as f:
         for line in f:
@@ -262,5 +279,6 @@ class bdist_wheel(_bdist_wheel):
         return "py3", "none", plat
 
 
-setup(distclass=BinaryDistribution, cmdclass={"build": build, "build_libdisph": build_libdisph, "build_py": build_py,
+setup(version=header_version(), distclass=BinaryDistribution,
+      cmdclass={"build": build, "build_libdisph": build_libdisph, "build_py": build_py,
                 "sdist": sdist, "bdist_wheel": bdist_wheel})

@@ -3,6 +3,8 @@
 # (no make), then the command line.  Checks that
 #   - the build compiled libdisph into the installed package and `import disph`
 #     loads that copy (not the checkout's build/libdisph.so, not DISPH_LIBRARY),
+#   - its version is the header's (the one version source) and every subpackage
+#     and data file shipped,
 #   - the core install pulls no h5py/matplotlib and `disph run` without h5py
 #     stops with an error naming disph[io],
 #   - with h5py, `python -m disph run sod1d` writes its snapshots,
@@ -35,6 +37,13 @@ pkg = os.path.dirname(os.path.realpath(disph.__file__))
 assert not pkg.startswith(src + os.sep), "disph imported from the checkout: %s" % pkg
 assert os.path.realpath(disph.LIBRARY_PATH) == os.path.join(pkg, "libdisph.so"), disph.LIBRARY_PATH
 assert os.path.realpath(disph.HEADER_PATH) == os.path.join(pkg, "disph.h"), disph.HEADER_PATH
+# one version source (disph.h): the metadata, disph.__version__ and the library agree
+from importlib.metadata import version
+assert version("disph") == disph.__version__ == disph.version_string(), (
+    version("disph"), disph.__version__, disph.version_string())
+# every subpackage and the package data shipped
+import disph.exact, disph.analysis, disph.report, disph.scenes.costs
+assert os.path.isfile(disph.scenes.costs.PATH), disph.scenes.costs.PATH
 extra = [m for m in ("h5py", "matplotlib") if m in sys.modules]
 assert not extra, "import disph imported %s" % extra
 for m in ("h5py", "matplotlib"):

@@ -16,7 +16,8 @@ Main entry points:
 
 The shared library is found via ``$DISPH_LIBRARY``, the in-tree
 ``build/libdisph.so``, the package directory, then the system; its ABI
-version is checked at import.
+version is checked at import.  ``__version__`` is the version written in
+the header the package loads (``disph.h``, the one version source).
 
 Layers (a module imports only from its own layer and those below it):
 the binding (``_ffi``, ``_optional``, ``errors``, ``tables``, ``arrays``,
@@ -25,7 +26,8 @@ the binding (``_ffi``, ``_optional``, ``errors``, ``tables``, ``arrays``,
 ``analysis/``; ``report/`` and ``stability``; on top ``mpi``, ``cli``,
 ``__main__`` and this ``__init__``.
 """
-from ._ffi import EXPECTED_ABI, HEADER_PATH, LIBRARY_PATH, CDEF, CDEF_FUNCTIONS, ffi, lib
+from ._ffi import (EXPECTED_ABI, HEADER_PATH, HEADER_VERSION, LIBRARY_PATH, CDEF,  # noqa: F401
+                   CDEF_FUNCTIONS, ffi, lib)
 from .errors import (
     DisphError,
     DisphValueError,
@@ -76,7 +78,7 @@ from .simulation import Simulation
 # suite still imports it (``from . import sedov``)
 from .exact import sedov  # noqa: F401,E402
 
-__version__ = "0.3.0"
+__version__ = HEADER_VERSION
 
 __all__ = [
     "Context", "tillotson_params", "eos_info", "scheme_ghost_fields", "scheme_info", "EOS_IDS", "Simulation", "Scene", "SCENES", "get_scene",

@@ -23,6 +23,10 @@ The shared library is looked up as (STYLE item 16)
 At import the ABI version reported by the loaded library must equal
 ``EXPECTED_ABI`` or :class:`ImportError` is raised; a different
 major.minor.patch only warns.
+
+The header is the one source of the version: ``HEADER_VERSION``
+("MAJOR.MINOR.PATCH" of its DISPH_VERSION_* macros) is ``disph.__version__``,
+and ``python/setup.py`` reads the same macros for the package metadata.
 """
 from __future__ import annotations
 
@@ -188,10 +192,10 @@ def _load():
             RuntimeWarning,
             stacklevel=3,
         )
-    return ffi, lib, cdef, header_path, lib_path
+    return ffi, lib, cdef, header_path, lib_path, "%d.%d.%d" % hv if None not in hv else None
 
 
-ffi, lib, CDEF, HEADER_PATH, LIBRARY_PATH = _load()
+ffi, lib, CDEF, HEADER_PATH, LIBRARY_PATH, HEADER_VERSION = _load()
 CDEF_FUNCTIONS = cdef_function_names(CDEF)
 
 

@@ -242,9 +242,9 @@ def _scheme_description(scheme):
 
 
 def _writer_version():
-    from . import __version__
+    from ._ffi import HEADER_VERSION
 
-    return __version__
+    return HEADER_VERSION
 
 
 def write_snapshot(path, fields, *, time, dim, box, periodic, scheme, kernel, params,

@@ -124,3 +124,28 @@ def test_an_editable_library_older_than_the_c_sources_is_named(tmp_path, monkeyp
     os.utime(lib, (1000, 1000))
     assert _ffi._stale_bundled_library(str(tmp_path / "build" / "libdisph.so")) == []
 
+
+def test_the_header_is_the_one_version_source():
+    """disph.h's DISPH_VERSION_* macros are the version: disph.__version__ is
+    read from the header the package loaded, setup.py reads the same macros,
+    and neither pyproject.toml nor the package writes a version of its own."""
+    import re
+
+    with open(disph.HEADER_PATH) as f:
+        text = f.read()
+    parts = [int(re.search(r"#define DISPH_VERSION_%s\s+(\d+)" % p, text).group(1))
+             for p in ("MAJOR", "MINOR", "PATCH")]
+    assert disph.__version__ == "%d.%d.%d" % tuple(parts) == disph.version_string()
+    pyproject = os.path.join(_ffi._TREE_ROOT, "python", "pyproject.toml")
+    if not os.path.isfile(pyproject):
+        pytest.skip("not a source checkout")
+    with open(pyproject) as f:
+        toml = f.read()
+    assert re.search(r'^dynamic = \["version"\]', toml, re.M)
+    assert not re.search(r"^version\s*=", toml, re.M)
+    with open(os.path.join(_ffi._TREE_ROOT, "python", "setup.py")) as f:
+        src = f.read()
+    # setup.py's header_version alone (running the file would call setup())
+    ns = {}
+    exec("import os, re\n" + src[src.index("def header_version"):src.index("def _abi_version")], ns)
+    assert ns["header_version"](os.path.join(_ffi._TREE_ROOT, "libdisph")) == disph.__version__

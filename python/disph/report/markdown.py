@@ -378,7 +378,7 @@ def write_report_md(path, records, problems, forms, orders, meta, plot_paths):
 
 
 def _meta(quick, threads, kernel, out, total_s):
-    from .. import __version__
+    from .._ffi import HEADER_VERSION as __version__
     from ..core import build_info, version_string
 
     return {

@@ -1,5 +1,5 @@
 # libdisph -- see README.md.  Targets: all (shared + static lib), check (check-c,
-# check-fortran, check-exports, check-python), asan,
+# check-fortran, check-exports, check-python), check-fast (under two minutes), asan,
 # bench, demo, examples, fuzz, fuzz-build, install, uninstall, clean.
 CC      ?= cc
 OPENMP  ?= 1
@@ -42,7 +42,7 @@ TEST_HELP := $(filter-out $(TEST_SRC),$(wildcard tests/c/*.c))
 EX_SRC    := $(wildcard examples/c/*.c)
 EX_BIN    := $(patsubst examples/c/%.c,$(BUILD)/examples/%,$(EX_SRC))
 
-.PHONY: FORCE all lib check check-fingerprint fingerprint-baseline check-nosimd check-c check-fortran check-exports check-python asan fuzz fuzz-build bench demo examples install uninstall clean report
+.PHONY: FORCE all lib check check-fast check-fingerprint fingerprint-baseline check-nosimd check-c check-fortran check-exports check-python asan fuzz fuzz-build bench demo examples install uninstall clean report
 
 all: lib
 lib: $(SOLIB) $(BUILD)/libdisph.so $(STLIB)
@@ -106,6 +106,14 @@ check-python: lib
 	  DISPH_LIBRARY=$(CURDIR)/$(BUILD)/libdisph.so $(VENV)/bin/python -m pytest -q tests/python; fi
 
 check: check-c check-fortran check-exports check-python
+
+# The fast tier, under two minutes: the C unit tests and the Python tests not
+# marked slow (@pytest.mark.slow, registered in tests/python/conftest.py: the
+# quick report, the 3D and KH physics runs, the CLI round trips, most example
+# scripts).  `make check` runs them all.
+check-fast: check-c lib
+	@if [ -f python/pyproject.toml ]; then $(MAKE) --no-print-directory venv && \
+	  DISPH_LIBRARY=$(CURDIR)/$(BUILD)/libdisph.so $(VENV)/bin/python -m pytest -q -m "not slow" tests/python; fi
 
 venv: $(VENV)/.stamp
 $(VENV)/.stamp: python/pyproject.toml

@@ -3,7 +3,8 @@
 The library is taken from $DISPH_LIBRARY (set by `make check-python`) or the
 in-tree build/libdisph.so.  Tests run with 2 OpenMP threads unless told
 otherwise (results are bitwise independent of the thread count anyway), with
-OMP_WAIT_POLICY=PASSIVE unless the caller set it.
+OMP_WAIT_POLICY=PASSIVE unless the caller set it.  Tests marked ``slow``
+(registered below) are left out by ``pytest -m "not slow"`` (make check-fast).
 """
 import os
 
@@ -17,6 +18,15 @@ import numpy as np
 import pytest
 
 import disph
+
+
+def pytest_configure(config):
+    # `pytest -m "not slow"` (make check-fast) leaves out the tests marked slow:
+    # those that take more than about a second each (the quick report's runs,
+    # the 3D and KH physics runs, the CLI round trips, most example scripts),
+    # chosen from `pytest --durations=0`; every test module keeps fast tests.
+    config.addinivalue_line("markers", "slow: takes more than about a second (left out by "
+                            "`make check-fast`)")
 
 
 @pytest.fixture

@@ -44,6 +44,7 @@ def test_survival_series_counts_the_cloud_gas():
     assert plotting.is_blob(snaps[0])
 
 
+@pytest.mark.slow
 def test_plot_directory_draws_survival_for_ssph_and_disph(tmp_path):
     """Two short blob runs (n = 1): plot_directory writes survival.png with
     both; a non-blob run gets none."""

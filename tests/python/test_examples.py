@@ -10,6 +10,9 @@ import pytest
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 EXAMPLES = sorted(p for p in glob.glob(os.path.join(ROOT, "examples", "python", "*.py"))
                   if not os.path.basename(p).startswith("_"))
+#: the examples that take 1.5-7 s each (measured with --durations): the slow tier
+SLOW = {"blob.py", "contact_eos.py", "demo.py", "hydrostatic_square.py", "kelvin_helmholtz.py",
+        "rayleigh_taylor.py", "sedov_taylor.py", "sod_3d.py"}
 
 
 def test_there_is_an_example_per_scene_and_a_demo():
@@ -20,7 +23,9 @@ def test_there_is_an_example_per_scene_and_a_demo():
         assert must in names
 
 
-@pytest.mark.parametrize("script", EXAMPLES, ids=os.path.basename)
+@pytest.mark.parametrize("script", [
+    pytest.param(p, marks=pytest.mark.slow) if os.path.basename(p) in SLOW else p for p in EXAMPLES],
+    ids=os.path.basename)
 def test_example_runs(script, tmp_path):
     r = subprocess.run([sys.executable, script, "--quick", "--out", str(tmp_path)], capture_output=True,
                        text=True, cwd=str(tmp_path), timeout=300)

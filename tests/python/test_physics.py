@@ -86,6 +86,7 @@ def test_sod_conservation(sod_runs, scheme):
         assert r["stats"]["mass"] == pytest.approx(r["sc"].mass.sum(), rel=1e-14)
 
 
+@pytest.mark.slow
 def test_sod_3d_runs_and_matches_the_exact_solution_coarsely():
     sc = scenes.sod_3d(n=32, t_end=0.1)
     ctx = sc.make_context(scheme="disph")
@@ -98,6 +99,7 @@ def test_sod_3d_runs_and_matches_the_exact_solution_coarsely():
     assert l1 < 0.08
 
 
+@pytest.mark.slow
 def test_sod_3d_star_plateau_from_glass():
     """From the default glass start the star plateaus move at the exact u*
     (a plateau value: only the O(h) ends of the window are smeared).  At
@@ -115,6 +117,7 @@ def test_sod_3d_star_plateau_from_glass():
     assert abs(extra["v_star_rel"]) < 0.02
 
 
+@pytest.mark.slow
 def test_glass_is_uniform_and_periodic():
     """A 16^3 glass: positions in the unit box, no two particles closer than
     a quarter of the mean spacing, and SPH density uniform to 2 % (std/mean;
@@ -181,6 +184,7 @@ def square_runs():
     return out
 
 
+@pytest.mark.slow
 def test_square_disph_keeps_the_square(square_runs):
     r = square_runs["disph"]
     print("\nsquare DISPH: %s vmax/c_in %.3f vrms/c_in %.3f" % (
@@ -194,6 +198,7 @@ def test_square_disph_keeps_the_square(square_runs):
     assert r["vrms"] < 0.03 * r["c_in"]
 
 
+@pytest.mark.slow
 def test_square_ssph_rounds_off(square_runs):
     r, d = square_runs["ssph"], square_runs["disph"]
     print("\nsquare SSPH: %s" % r["shape"])
@@ -203,6 +208,7 @@ def test_square_ssph_rounds_off(square_runs):
     assert r["shape"]["corner_ratio"] < d["shape"]["corner_ratio"] - 0.1
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("scheme", ["ssph", "disph"])
 def test_square_conservation(square_runs, scheme):
     """Energy to 1e-4 (measured 6e-6), momentum to round-off."""
@@ -245,6 +251,7 @@ def kh_runs():
     return out
 
 
+@pytest.mark.slow
 def test_kh_disph_grows_near_linear_theory(kh_runs):
     r = kh_runs["disph"]
     print("\nKH DISPH growth %.3f, theory %.3f, ratio %.2f" % (r["rate"], r["theory"], r["rate"] / r["theory"]))
@@ -258,6 +265,7 @@ def test_kh_disph_grows_near_linear_theory(kh_runs):
     "against DISPH's billows (0.056 vs 0.097), and the amplitudes move by ~20% with the "
     "step sequence alone. Tracked in the issue note; strict, so this fails the suite once "
     "the behaviour changes."))
+@pytest.mark.slow
 def test_kh_ssph_grows_slower(kh_runs):
     s, d = kh_runs["ssph"], kh_runs["disph"]
     print("\nKH growth SSPH %.3f DISPH %.3f" % (s["rate"], d["rate"]))

@@ -53,12 +53,14 @@ def _ladder(rows, problem, scheme, error_name):
 
 # ------------------------------------------------------------- the CSV ----
 
+@pytest.mark.slow
 def test_csv_has_exactly_the_columns(quick):
     with open(os.path.join(quick["out"], "work_precision.csv")) as f:
         header = f.readline().strip()
     assert header == "problem,scheme,kernel,n,threads,wall_s,lib_s,steps,error_name,error"
 
 
+@pytest.mark.slow
 def test_csv_rows_one_per_run_and_error(quick):
     rows = quick["rows"]
     keys = [(r["problem"], r["scheme"], r["n"], r["error_name"]) for r in rows]
@@ -76,6 +78,7 @@ def test_csv_rows_one_per_run_and_error(quick):
     assert {r["threads"] for r in rows} == {1}
 
 
+@pytest.mark.slow
 def test_csv_timings_are_consistent(quick):
     """wall_s is the whole run, lib_s the part inside the library: 0 < lib_s
     <= wall_s; both, and steps, are repeated across one run's error names."""
@@ -88,6 +91,7 @@ def test_csv_timings_are_consistent(quick):
     assert all(len(v) == 1 for v in runs.values())
 
 
+@pytest.mark.slow
 def test_every_run_succeeded(quick):
     failed = [(r["problem"], r["scheme"], r["n"], r["message"]) for r in quick["runs"]["runs"]
               if not r["ok"]]
@@ -97,6 +101,7 @@ def test_every_run_succeeded(quick):
 
 # ------------------------------------------------ convergence: Sod, Sedov ----
 
+@pytest.mark.slow
 @pytest.mark.parametrize("scheme", FORMS)
 @pytest.mark.parametrize("error_name", ["rho_l1", "p_l1", "v_l1"])
 def test_sod1d_errors_fall_at_first_order(quick, scheme, error_name):
@@ -105,6 +110,7 @@ def test_sod1d_errors_fall_at_first_order(quick, scheme, error_name):
     assert report.fit_order(n, e) >= 0.7
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("scheme", FORMS)
 def test_sod1d_star_velocity_converges(quick, scheme):
     """The velocity of the star plateaus (both sides of the contact) must
@@ -117,6 +123,7 @@ def test_sod1d_star_velocity_converges(quick, scheme):
     assert report.fit_order(n, err) >= 0.7
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("scheme", FORMS)
 def test_sedov_density_error_falls_at_first_order(quick, scheme, request):
     """L1 of the mass density against the similarity solution (the same SPH
@@ -136,6 +143,7 @@ def test_sedov_density_error_falls_at_first_order(quick, scheme, request):
     assert report.fit_order(n, e) >= 0.7
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("pair", [("disph", "ssph"), ("disph_gradh", "ssph_gradh")])
 def test_disph_contact_pressure_error_below_ssph(quick, pair):
     d, s = pair
@@ -147,6 +155,7 @@ def test_disph_contact_pressure_error_below_ssph(quick, pair):
 
 # ------------------------------------------------- plots and REPORT.md ----
 
+@pytest.mark.slow
 def test_pngs_exist_and_are_pngs(quick):
     for name in report.PROBLEMS:
         for kind in ("work_precision", "convergence"):
@@ -158,6 +167,7 @@ def test_pngs_exist_and_are_pngs(quick):
             assert w >= 600 and h >= 400
 
 
+@pytest.mark.slow
 def test_report_md_is_filled_from_this_run(quick):
     with open(os.path.join(quick["out"], "REPORT.md")) as f:
         md = f.read()
@@ -185,6 +195,7 @@ def test_cli_rejects_unknown_problem(capsys):
 
 # ------------------------------- the sections added for issue 9 (quick) ----
 
+@pytest.mark.slow
 def test_disph_eos_is_disph_for_an_ideal_gas(quick):
     """DISPH_EOS with an ideal gas is DISPH: the same errors on every ideal-gas
     problem (what lets the full report leave disph_eos out there) except the
@@ -234,6 +245,7 @@ def test_sedov_binned_l1_counts_outliers_in_full():
     assert sedov_binned_l1(r, rho, ex, 0.05, 0.5) == pytest.approx(1e4 / cnt * shell, rel=1e-9)
 
 
+@pytest.mark.slow
 def test_sedov_zeta1_disph_blows_up_and_is_exempt(quick):
     """The shell-binned own density (no per-particle weight) shows the zeta = 1
     DISPH blow-up that the volume-weighted rho_l1 hides; REPORT.md exempts it
@@ -254,6 +266,7 @@ def test_sedov_zeta1_disph_blows_up_and_is_exempt(quick):
         assert "%s R_peak / R - 1 = " % label in md
 
 
+@pytest.mark.slow
 def test_gresho_switch_lowers_the_error(quick):
     """Constant alpha = 1 damps the vortex's shear; the Cullen-Dehnen switch
     (shear limiter) keeps alpha near av_alpha_min there, so the v_phi error
@@ -266,6 +279,7 @@ def test_gresho_switch_lowers_the_error(quick):
         assert e1[-1] < 0.9 * e0[-1], (s, e0[-1], e1[-1])
 
 
+@pytest.mark.slow
 def test_kh_mcnally_section(quick):
     """M(t) against the reference: the figure, the per-formulation table, and
     DISPH (the scene's chosen formulation) closer to the reference than SSPH
@@ -285,6 +299,7 @@ def test_kh_mcnally_section(quick):
     assert ed[-1] < es[-1]
 
 
+@pytest.mark.slow
 def test_rt_disph_growth_rate_near_theory(quick):
     """DISPH's fitted RT growth rate within 20% of the exact linear rate at the
     largest quick n (issue 9 asks 20% at n = 128; n = 48 must already do)."""
@@ -294,6 +309,7 @@ def test_rt_disph_growth_rate_near_theory(quick):
         assert e[-1] < 0.2, (s, e[-1])
 
 
+@pytest.mark.slow
 def test_summary_table_is_filled_from_the_csv(quick):
     """The summary at the top: one row per problem family, before the headline
     numbers; each row's target is the median of the family's best errors
@@ -329,6 +345,7 @@ def test_summary_table_is_filled_from_the_csv(quick):
         assert ok, (fam, who)
 
 
+@pytest.mark.slow
 def test_merge_rewrites_the_same_csv(quick, tmp_path):
     out = tmp_path / "merged"
     assert report.main(["--merge", quick["out"], "--out", str(out)]) == 0

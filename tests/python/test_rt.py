@@ -137,6 +137,7 @@ def test_seeded_mode_grows():
     ctx.close()
 
 
+@pytest.mark.slow
 def test_walls_hold_in_the_nonlinear_phase():
     """With a seed ten times the default the heavy spike reaches the bottom
     wall by t = 5: no fluid particle crosses y = 0 or y = 1 (measured: the

@@ -17,7 +17,8 @@ SMALL = {"sod1d": dict(n=64), "sod3d": dict(n=16, cross=12), "square": dict(n=16
          "impact_1d": dict(n=32), "impact_2d": dict(n=16), "kh_mcnally": dict(n=16)}
 
 
-@pytest.mark.parametrize("name", list(scenes.SCENES))
+@pytest.mark.parametrize("name", [pytest.param(n, marks=pytest.mark.slow) if n == "sod3d" else n
+                                  for n in scenes.SCENES])
 def test_scene_is_consistent_and_runs(name):
     sc = scenes.get_scene(name, **SMALL[name])
     N = sc.n
@@ -143,6 +144,7 @@ def _cli(*args, cwd=None):
                           cwd=cwd, env=dict(os.environ))
 
 
+@pytest.mark.slow
 def test_cli_scenes_run_plot(tmp_path):
     r = _cli("scenes")
     assert r.returncode == 0
@@ -176,6 +178,7 @@ def test_cli_scenes_run_plot(tmp_path):
     assert _cli("run", "nonexistent", "--out", str(tmp_path / "x")).returncode != 0
 
 
+@pytest.mark.slow
 def test_cli_set_scene_option_and_full_descriptions(tmp_path):
     r = _cli("run", "square", "--n", "16", "--t-end", "0.005", "--set", "rho_in=10",
              "--out", str(tmp_path / "o"), "--no-progress")

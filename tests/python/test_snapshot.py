@@ -84,6 +84,7 @@ def test_simulation_snapshots_are_at_the_requested_times(tmp_path):
     sim.close()
 
 
+@pytest.mark.slow
 def test_swiftsimio_opens_our_snapshots(tmp_path):
     swiftsimio = pytest.importorskip("swiftsimio")  # declared in the [test] extra
     _run_small(tmp_path, kernel="wendland_c2")

@@ -70,6 +70,7 @@ def test_tutorial(tmp_path):
 
 
 
+@pytest.mark.slow
 def test_choosing(tmp_path):
     path = os.path.join(DOCS, "choosing.md")
     t0 = time.perf_counter()

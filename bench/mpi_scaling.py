@@ -34,7 +34,7 @@ ROOT = os.path.dirname(HERE)
 
 def job(n, steps, out):
     """Under mpirun: one Sedov run of `steps` steps, timings to out (rank 0)."""
-    from disph.cli import run_configuration
+    from disph.scenes import run_configuration
     from disph.mpi import MPIRun
     from disph.scenes import get_scene
 
@@ -61,7 +61,7 @@ def job(n, steps, out):
 
 
 def serial(n, steps, threads):
-    from disph.cli import run_configuration
+    from disph.scenes import run_configuration
     from disph.scenes import get_scene
     from disph.simulation import Simulation
 

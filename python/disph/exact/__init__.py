@@ -18,8 +18,23 @@ so) and import nothing of disph above the binding.
 * :mod:`disph.exact.mcnally` -- the McNally et al. (2012) Kelvin-Helmholtz
   set-up, mode amplitude and committed grid-code reference.
 """
-from . import eos_ref, gresho, hugoniot, hydrostatic, mcnally, rt_linear, sedov, stiffened  # noqa: F401
+import importlib
+
 from .riemann import RiemannSolver, StarState, sod_tube_solution  # noqa: F401
 
-__all__ = ["RiemannSolver", "StarState", "sod_tube_solution", "eos_ref", "gresho", "hugoniot",
-           "hydrostatic", "mcnally", "rt_linear", "sedov", "stiffened"]
+#: the submodules, imported on first use (``disph.exact.sedov`` works after
+#: ``import disph``; ``python -m disph.exact.stiffened`` runs its module once)
+SUBMODULES = ("eos_ref", "gresho", "hugoniot", "hydrostatic", "mcnally", "riemann", "rt_linear",
+              "sedov", "stiffened")
+
+__all__ = ["RiemannSolver", "StarState", "sod_tube_solution", *SUBMODULES]
+
+
+def __getattr__(name):
+    if name in SUBMODULES:
+        return importlib.import_module("." + name, __name__)
+    raise AttributeError("module %r has no attribute %r" % (__name__, name))
+
+
+def __dir__():
+    return sorted(set(globals()) | set(SUBMODULES))

@@ -33,14 +33,16 @@ C_LAYERS = ["core", "eos", "neighbours", "schemes", "passes", "parallel", "integ
 
 # Python: module (dotted, under disph) -> layer; a package name covers its
 # submodules.  The longest matching prefix wins.
-PY_LAYERS = ["base", "exact", "scenes", "runs", "analysis", "suites", "top"]
+PY_LAYERS = ["base", "runs", "exact", "scenes", "analysis", "suites", "top"]
 PY_MODULES = {
     "disph._ffi": "base", "disph._optional": "base", "disph.errors": "base",
-    "disph.core": "base", "disph.kernels": "base", "disph.formulation": "base",
-    "disph.simulation": "runs", "disph.snapshot": "runs", "disph.runfiles": "runs",
+    "disph.tables": "base", "disph.arrays": "base", "disph.core": "base",
+    "disph.kernels": "base", "disph.formulation": "base",
+    "disph.scene": "runs", "disph.snapshot": "runs", "disph.simulation": "runs",
+    "disph.runfiles": "runs",
     "disph.exact": "exact",
     "disph.scenes": "scenes",
-    "disph.analysis": "analysis", "disph.plotting": "analysis",
+    "disph.analysis": "analysis",
     "disph.report": "suites", "disph.stability": "suites",
     "disph.mpi": "top", "disph.cli": "top", "disph.__main__": "top", "disph": "top",
 }

@@ -23,6 +23,11 @@ from __future__ import annotations
 import argparse
 import sys
 
+from .core import SCHEME_IDS, scheme_info
+# the configuration `run` uses for a scene lives with the scenes (disph.cli.run_configuration
+# is the same function)
+from .scenes.registry import run_configuration  # noqa: F401
+
 
 def _parse_param(s):
     if "=" not in s:
@@ -53,7 +58,7 @@ def build_parser():
     r.add_argument("--params", default=None, help="parameter file (YAML) for --ics")
     r.add_argument("--restart", default=None,
                    help="continue from a snapshot with a checkpoint (bitwise, same library)")
-    r.add_argument("--scheme", default=None, choices=["ssph", "disph", "gdisph", "disph_eos"],
+    r.add_argument("--scheme", default=None, choices=list(SCHEME_IDS),
                    help="formulation (default: the scene's own, else disph)")
     r.add_argument("--kernel", default=None, help="kernel (default: the scene's, else cubic)")
     r.add_argument("--n", type=int, default=None, help="resolution (scene-specific meaning)")
@@ -101,25 +106,14 @@ def unsuitable(scene, scheme, zeta=None):
     report), or None: DISPH with zeta = 1 (disph, and disph_eos for an ideal
     gas) on a point explosion."""
     point_explosion = scene.metadata.get("reference") == "sedov" or scene.name == "sedov"
-    zeta1 = scheme in ("disph", "disph_eos") or (scheme == "gdisph" and zeta == 1.0)
+    info = scheme_info(scheme)
+    zeta1 = info["zeta"] == 1.0 or (info["zeta_param"] and zeta == 1.0)
     if point_explosion and zeta1 and not getattr(scene, "materials", None):
         return ("%s (zeta = 1) fails on a point explosion: the cold gas next to the hot centre is "
                 "heated ahead of the shock and the density error does not fall with resolution "
                 "(see the report's Sedov section); use --scheme gdisph (zeta 0.1) or ssph"
                 % scheme)
     return None
-
-
-def run_configuration(scene, scheme=None, kernel=None, param=()):
-    """(scheme, kernel, params) that ``run`` uses: what the user gave, else the
-    scene's ``defaults`` ({"scheme", "kernel", "params"}), else disph and the
-    cubic kernel; the user's --param entries are added to the scene's default
-    parameters and override them."""
-    d = getattr(scene, "defaults", None) or scene.metadata.get("defaults") or {}
-    params = dict(d.get("params", {}))
-    params.update(dict(param))
-    default = d.get("scheme", scene.metadata.get("default_scheme", "disph"))
-    return scheme or default, kernel or d.get("kernel", "cubic"), params
 
 
 def _terminate_as_interrupt(signum, frame):  # SIGTERM ends a run like Ctrl-C
@@ -169,7 +163,7 @@ def main(argv=None):
     if args.command == "scenes":
         import textwrap
 
-        from . import scene_costs
+        from .scenes import costs as scene_costs
         from .scenes import describe
 
         if args.measure:
@@ -186,7 +180,7 @@ def main(argv=None):
                                          "    " + setup, "    [" + cost + "]"))
         return 0
     if args.command == "plot":
-        from .plotting import plot_directory
+        from .analysis.plotting import plot_directory
 
         for path in plot_directory(args.dir, args.out, compare=args.compare):
             print(path)

@@ -1,5 +1,5 @@
 """The blob's scene plot: the surviving cloud mass fraction against
-t / tau_KH (disph.plotting.blob_survival, written by plot_directory as
+t / tau_KH (disph.analysis.plotting.blob_survival, written by plot_directory as
 survival.png), for several runs on one set of axes (SSPH and DISPH)."""
 import os
 
@@ -9,7 +9,8 @@ import pytest
 pytest.importorskip("matplotlib")
 pytest.importorskip("h5py")
 
-from disph import plotting, scenes, snapshot  # noqa: E402
+from disph import scenes, snapshot  # noqa: E402
+from disph.analysis import plotting  # noqa: E402
 from disph.simulation import Simulation  # noqa: E402
 
 
@@ -43,6 +44,7 @@ def test_survival_series_counts_the_cloud_gas():
     assert plotting.is_blob(snaps[0])
 
 
+@pytest.mark.slow
 def test_plot_directory_draws_survival_for_ssph_and_disph(tmp_path):
     """Two short blob runs (n = 1): plot_directory writes survival.png with
     both; a non-blob run gets none."""

@@ -17,7 +17,8 @@ SMALL = {"sod1d": dict(n=64), "sod3d": dict(n=16, cross=12), "square": dict(n=16
          "impact_1d": dict(n=32), "impact_2d": dict(n=16), "kh_mcnally": dict(n=16)}
 
 
-@pytest.mark.parametrize("name", list(scenes.SCENES))
+@pytest.mark.parametrize("name", [pytest.param(n, marks=pytest.mark.slow) if n == "sod3d" else n
+                                  for n in scenes.SCENES])
 def test_scene_is_consistent_and_runs(name):
     sc = scenes.get_scene(name, **SMALL[name])
     N = sc.n
@@ -143,6 +144,7 @@ def _cli(*args, cwd=None):
                           cwd=cwd, env=dict(os.environ))
 
 
+@pytest.mark.slow
 def test_cli_scenes_run_plot(tmp_path):
     r = _cli("scenes")
     assert r.returncode == 0
@@ -176,6 +178,7 @@ def test_cli_scenes_run_plot(tmp_path):
     assert _cli("run", "nonexistent", "--out", str(tmp_path / "x")).returncode != 0
 
 
+@pytest.mark.slow
 def test_cli_set_scene_option_and_full_descriptions(tmp_path):
     r = _cli("run", "square", "--n", "16", "--t-end", "0.005", "--set", "rho_in=10",
              "--out", str(tmp_path / "o"), "--no-progress")
@@ -199,7 +202,7 @@ def test_cli_warns_for_disph_on_a_point_explosion(tmp_path):
 
 
 def test_scene_listing_shows_what_run_uses_and_the_measured_cost(tmp_path, capsys):
-    from disph import scene_costs
+    from disph.scenes import costs as scene_costs
     from disph.cli import run_configuration
 
     # run's defaults, one rule for every path: a materials scene runs disph_eos
@@ -217,7 +220,7 @@ def test_scene_listing_shows_what_run_uses_and_the_measured_cost(tmp_path, capsy
 
 
 def test_scene_cost_projected_when_over_budget(tmp_path):
-    from disph import scene_costs
+    from disph.scenes import costs as scene_costs
 
     path = str(tmp_path / "costs.json")
     c = scene_costs.measure(names=["sod3d"], path=path, budget_s=0.5)["sod3d"]

@@ -6,7 +6,7 @@ import numpy as np
 
 from .. import errors as _err
 from .. import scenes as _scenes
-from .. import sedov as _sedov
+from ..exact import sedov as _sedov
 from ..analysis import mass_density
 from .case import Case, Family, Measure, Setup, register
 from .common import _volume
@@ -30,7 +30,7 @@ def _sedov_build(contrast):
         return Setup(sc, SEDOV_T, meta=meta, describe=(
             "Sedov-Taylor (disph.scenes.sedov_taylor, %d^3 lattice, E = 1 in the %d central "
             "particles with kernel weights over 48 neighbours, their mean u = %.4g), background "
-            "u = %.3g (contrast %.0e), t = %g; exact: disph.sedov" % (
+            "u = %.3g (contrast %.0e), t = %g; exact: disph.exact.sedov" % (
                 n, sc.metadata["n_injected"], u_hot, u_bg, contrast, SEDOV_T)))
     return build
 

@@ -66,6 +66,7 @@ import numpy as np
 
 from . import kernels
 from ._optional import require as _require
+from .tables import FIELD_META
 
 
 def _h5py():
@@ -74,30 +75,15 @@ def _h5py():
 
 FORMAT_VERSION = 1
 
-# our field name -> (SWIFT dataset name, (M, L, t) exponents, description)
-SWIFT_FIELDS = {
-    "pos": ("Coordinates", (0, 1, 0), "Co-moving positions of the particles"),
-    "vel": ("Velocities", (0, 1, -1), "Peculiar velocities of the particles"),
-    "mass": ("Masses", (1, 0, 0), "Masses of the particles"),
-    "u": ("InternalEnergies", (0, 2, -2), "Specific internal energies of the particles"),
-    "rho": ("Densities", (1, -3, 0), "Densities (SSPH: sum m W; DISPH: q/u)"),
-    "p": ("Pressures", (1, -1, -2), "Pressures of the particles"),
-    "acc": ("Accelerations", (0, 1, -2), "Hydrodynamic plus external accelerations"),
-    "dudt": ("InternalEnergyRates", (0, 2, -3), "Rates of change of the specific internal energy"),
-    "q": ("EnergyDensities", (1, -1, -2), "Internal-energy densities q (DISPH: sum m u W)"),
-    "cs": ("SoundSpeeds", (0, 1, -1), "Sound speeds"),
-    "gradh": ("GradhFactors", (0, 0, 0), "grad-h correction factors f"),
-    "nngb": ("NeighbourNumbers", (0, 0, 0), "Particles within the support radius 2h"),
-    "vsig": ("SignalVelocities", (0, 1, -1), "Maximal signal velocities"),
-    "dt": ("TimeSteps", (0, 0, 1), "Courant time steps CFL 2h / v_sig"),
-    "balsara": ("BalsaraSwitches", (0, 0, 0), "Balsara switch values"),
-    "divv": ("VelocityDivergences", (0, 0, -1), "SPH velocity divergences"),
-    "curlv": ("VelocityCurls", (0, 0, -1), "Magnitudes of the SPH velocity curls"),
-    "h": ("DisphSmoothingLengths", (0, 1, 0),
-          "libdisph smoothing lengths h (kernel support radius 2h)"),
-    "flags": ("Flags", (0, 0, 0), "libdisph particle flags (bit 0: fixed wall particle)"),
-    "z": ("DisphZ", None, "GDISPH's evolved Z = P^zeta dV (units P^zeta L^3)"),
-}
+# our field name -> (SWIFT dataset name, (M, L, t) exponents, description),
+# for every field the library marks for output, from the library's own
+# table (disph_field_snapshot_name, _units, _description): a new field of
+# the library reaches the snapshots without a change here.  Exponents None:
+# they depend on the run (Z: P^zeta L^3; gradh_g: the formulation's weight).
+SWIFT_FIELDS = {name: (m["snapshot"], m["exponents"], m["description"])
+                for name, m in FIELD_META.items()
+                if "output" in m["flags"] and m["snapshot"]}
+INT32_FIELDS = frozenset(n for n, m in FIELD_META.items() if "int32" in m["flags"])
 SWIFT_NAME_TO_FIELD = {v[0]: k for k, v in SWIFT_FIELDS.items()}
 
 _GYR_S = 3.15576e16  # one Gyr of Julian years in s (unyt's and pynbody's value)
@@ -215,18 +201,34 @@ def _dataset_attrs(ds, exps, desc, units):
 
 
 def fields_from_context(ctx, include_outputs=True):
-    """Collect the particle fields of a Context into {name: array}."""
+    """Collect the particle fields of a Context into {name: array}: the
+    state, and with include_outputs every other field the library marks for
+    output that the context can give now (a pass's outputs once it has run,
+    Z once set, alpha with a viscosity switch, the material ids)."""
     from .errors import DisphStateError
 
     out = ctx.particles()
     if include_outputs:
-        for name in ("rho", "p", "q", "cs", "gradh", "nngb", "acc", "dudt", "vsig", "dt",
-                     "balsara", "divv", "curlv", "z"):
+        for name in SWIFT_FIELDS:
+            if name in out:
+                continue
             try:
                 out[name] = ctx.get(name)
             except DisphStateError:
                 pass
     return out
+
+
+def _weight_exponents(scheme, zeta):
+    """(M, L, t) of the formulation's weight w, the units of grad-h's G_i:
+    Z = (P + P_ref)^zeta dV where a weight is evolved; else U = m u for the
+    ideal-gas-only DISPH and m for SSPH."""
+    from .core import scheme_info
+
+    info = scheme_info(scheme)
+    if "z" in info["evolved_fields"]:
+        return (zeta, 3.0 - zeta, -2.0 * zeta)
+    return (1.0, 0.0, 0.0) if info["takes_eos"] else (1.0, 2.0, -2.0)
 
 
 def _scheme_description(scheme):
@@ -347,12 +349,14 @@ def write_snapshot(path, fields, *, time, dim, box, periodic, scheme, kernel, pa
                 if name == "z":  # P^zeta L^3 = M^zeta L^(3 - zeta) t^(-2 zeta)
                     zeta = float(params.get("zeta", 1.0))
                     exps = (zeta, 3.0 - zeta, -2.0 * zeta)
+                elif exps is None:
+                    exps = _weight_exponents(scheme, float(params.get("zeta", 1.0)))
                 if name == "pos":
                     arr = shifted
                     desc = desc + " in [0, BoxSize): libdisph's positions minus the box's lower corner"
                 else:
                     arr = np.asarray(data)
-                    arr = arr.astype(np.int32) if name == "flags" else arr.astype(np.float64, copy=False)
+                    arr = arr.astype(np.int32) if name in INT32_FIELDS else arr.astype(np.float64, copy=False)
                 ds = pt.create_dataset(dname, data=arr)
                 _dataset_attrs(ds, exps, desc, units)
                 if name == "pos":

@@ -72,21 +72,78 @@ FLAG_FIXED = int(lib.DISPH_FLAG_FIXED)
 EOS_IDS = {}
 for _v, _n in sorted(enum_values("disph_eos").items()):
     EOS_IDS[cstr(lib.disph_eos_name(_v)) or _strip(_n, "DISPH_EOS_")] = _v
+
+
+def eos_param_names(eos):
+    """The parameter names of a built-in EOS (a name or an id), in the order
+    the library takes them (disph_eos_param_name); () for the callback."""
+    eid = EOS_IDS[eos] if isinstance(eos, str) else int(eos)
+    names = []
+    while True:
+        k = cstr(lib.disph_eos_param_name(eid, len(names)))
+        if not k:
+            return tuple(names)
+        names.append(k)
+
+
 #: parameter names of each built-in EOS, in the order the C library takes them
-EOS_PARAMS = {
-    "ideal": ("gamma",),
-    "isothermal": ("cs",),
-    "stiffened": ("gamma", "p_inf"),
-    "tillotson": ("rho0", "a", "b", "A", "B", "u0", "u_iv", "u_cv", "alpha", "beta"),
-}
+EOS_PARAMS = {_name: eos_param_names(_v) for _name, _v in EOS_IDS.items()
+              if eos_param_names(_v)}
 TILLOTSON_MATERIALS = {}
 for _v, _n in sorted(enum_values("disph_tillotson_material").items()):
     TILLOTSON_MATERIALS[_strip(_n, "DISPH_TILLOTSON_")] = _v
 MAX_MATERIALS = int(lib.DISPH_MAX_MATERIALS)
 INT_FIELDS = ("flags", "material")
 
-# Fields the density pass produces (returned by Context.density()).
-DENSITY_FIELDS = ("h", "rho", "q", "p", "cs", "gradh", "gradh_g", "nngb", "balsara", "divv", "curlv")
+FIELD_BITS = {_strip(n, "DISPH_FIELD_BIT_").lower(): v
+              for v, n in enum_values("disph_field_bit").items()}
+STALE_BITS = {_strip(n, "DISPH_STALE_").lower(): v
+              for v, n in enum_values("disph_stale").items()}
+
+
+def _unit_exponents(units):
+    """(M, L, T) exponents of a units string of the library ("L T^-1", "1"),
+    None for "" (a field whose units depend on the configuration)."""
+    if not units:
+        return None
+    exps = {"M": 0.0, "L": 0.0, "T": 0.0}
+    if units != "1":
+        for tok in units.split():
+            base, _, e = tok.partition("^")
+            exps[base] += float(e) if e else 1.0
+    return (exps["M"], exps["L"], exps["T"])
+
+
+def field_info(field):
+    """The library's metadata of a field (a name or an id): {"id", "name",
+    "components", "units" (disph_field_units: "L T^-1", "1", or "" where
+    they depend on the run), "exponents" ((M, L, T) or None), "description",
+    "snapshot" (its SWIFT dataset name, or None), "flags" (a set of
+    FIELD_BITS names: "output", "int32", "vector", "settable", "density",
+    "force")}."""
+    fid = field if isinstance(field, numbers.Integral) else FIELD_IDS[str(field).lower()]
+    fl = int(lib.disph_field_flags(fid))
+    if fl < 0:
+        raise _err.DisphValueError(_err.ERR_INVALID_ARG, "unknown field %r" % (field,))
+    units = cstr(lib.disph_field_units(fid))
+    return {
+        "id": fid,
+        "name": FIELD_NAMES[fid],
+        "components": FIELD_COMPONENTS[fid],
+        "units": units,
+        "exponents": _unit_exponents(units),
+        "description": cstr(lib.disph_field_description(fid)),
+        "snapshot": cstr(lib.disph_field_snapshot_name(fid)) or None,
+        "flags": {b for b, bit in FIELD_BITS.items() if fl & bit},
+    }
+
+
+#: every field of the library with its metadata, {name: field_info(name)}
+FIELD_META = {FIELD_NAMES[_v]: field_info(_v) for _v in sorted(FIELD_NAMES)}
+
+# Fields the density pass produces (returned by Context.density()), with h,
+# which the pass solves.
+DENSITY_FIELDS = ("h",) + tuple(n for n, m in FIELD_META.items() if "density" in m["flags"])
 # Fields given to disph_set_particles (readable back with Context.get()).
 INPUT_FIELDS = ("pos", "vel", "mass", "u", "h")
 _POSITIVE = {"mass", "u", "h"}
@@ -146,7 +203,10 @@ def param_name(param):
 
 
 def param_info(param):
-    """{'id', 'name', 'lo', 'hi', 'is_integer', 'default'} of a parameter."""
+    """{'id', 'name', 'lo', 'hi', 'is_integer', 'default', 'invalidates'} of
+    a parameter; 'invalidates' names what a change of it makes stale
+    (disph_param_invalidates: 'density', 'forces', 'z', 'alpha',
+    'particles')."""
     pid = param_id(param)
     lo = ffi.new("double *")
     hi = ffi.new("double *")
@@ -154,8 +214,10 @@ def param_info(param):
     _check_static(lib.disph_param_bounds(pid, lo, hi, isint), "disph_param_bounds(%d)" % pid)
     dflt = ffi.new("double *")
     _check_static(lib.disph_param_default(pid, dflt), "disph_param_default(%d)" % pid)
+    bits = int(lib.disph_param_invalidates(pid))
     return {"id": pid, "name": param_name(pid), "lo": lo[0], "hi": hi[0],
-            "is_integer": bool(isint[0]), "default": dflt[0]}
+            "is_integer": bool(isint[0]), "default": dflt[0],
+            "invalidates": sorted(n for n, b in STALE_BITS.items() if bits >= 0 and bits & b)}
 
 
 def param_bounds(param):

@@ -282,3 +282,46 @@ def test_header_code_is_the_swift_marker_and_names_the_writer(tmp_path):
         assert f["Code"].attrs["Code"] == b"libdisph"
         assert f["Code"].attrs["Code Version"].decode() == disph.__version__
         assert b"libdisph" in f["Header"].attrs["Written by"]
+
+
+def test_every_output_field_of_the_library_reaches_a_snapshot(tmp_path):
+    """The library's own field table (disph_field_flags' OUTPUT bit and
+    disph_field_snapshot_name) decides what a snapshot holds: after a step of
+    a run that uses every field (GDISPH's Z, the Cullen switch's alpha, a
+    number-density h with grad-h's G, two materials, a wall flag), a snapshot
+    written by Simulation holds each one under its name, bit for bit, with
+    the library's unit exponents; nothing is lost on the way."""
+    from disph.tables import FIELD_META, field_info
+
+    sc = disph.scenes.kelvin_helmholtz(n=16)
+    sim = disph.Simulation(sc, scheme="gdisph", out_dir=str(tmp_path), output_times=[0.01],
+                           progress=False, av_switch=2, gradh=True, h_weight=1)
+    ctx = sim.ctx
+    n = len(sc.mass)
+    ctx.set_material(1, "stiffened", gamma=5.0 / 3.0, p_inf=0.0)
+    ctx.set_field("material", (np.arange(n) % 2).astype(np.int32))
+    flags = np.zeros(n, dtype=np.int32)
+    flags[0] = disph.FLAG_FIXED
+    ctx.set_flags(flags)
+    sim.run(t_end=0.01)
+    path = sim.write_snapshot(str(tmp_path / "all.hdf5"))
+    outputs = [name for name, m in FIELD_META.items() if "output" in m["flags"]]
+    with h5py.File(path, "r") as f:
+        pt = f["PartType0"]
+        for name in outputs:
+            m = field_info(name)
+            assert m["snapshot"] in pt, "%s (%s) missing from the snapshot" % (name, m["snapshot"])
+            ds = pt[m["snapshot"]]
+            want = ctx.get(name)
+            if name == "pos":
+                want = want - np.asarray(ctx.box[0])[: want.shape[1]]
+                assert np.allclose(ds[...], want, rtol=0, atol=1e-15)
+            else:
+                assert np.array_equal(ds[...], want), name
+            assert ds.dtype == (np.int32 if "int32" in m["flags"] else np.float64), name
+            exps = ds.attrs["Disph dimension exponents (M, L, t)"]
+            if m["exponents"] is not None:
+                assert tuple(exps) == m["exponents"], name
+    s = snapshot.read_snapshot(path)
+    for name in outputs:
+        assert np.array_equal(s[name], ctx.get(name)), name

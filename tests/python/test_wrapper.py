@@ -69,6 +69,7 @@ def test_every_cdef_function_is_reached_at_run_time(lattice2d, monkeypatch):
     disph.param_info("gamma"), disph.param_name("gamma")
     disph.scheme_name("ssph"), disph.kernel_name("cubic"), disph.field_name("rho")
     disph.field_components("acc")
+    disph.tables.field_info("rho"), disph.tables.eos_param_names("tillotson")
     ctx = disph.Context(dim=2, box=1.0, periodic=True)
     ctx.get_param("gamma")
     ctx.set_particles(**lattice2d)

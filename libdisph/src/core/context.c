@@ -98,12 +98,8 @@ double disph_wall_seconds(void) {
   return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
-DISPH_API disph_ctx *disph_ctx_create(void) {
-  disph_ctx *ctx = disph_calloc(1, sizeof *ctx);
-  if (!ctx) return NULL;
+void disph_param_defaults(disph_ctx *ctx) {
   for (int p = 1; p < DISPH_NPARAM; p++) ctx->param[p] = PARAMS[p].def;
-  disph_eos_init(ctx);
-  return ctx;
 }
 
 void *disph_ws_take(disph_ctx *ctx, int slot, size_t bytes) {
@@ -125,7 +121,10 @@ void disph_ctx_free_state(disph_ctx *ctx) {
   DISPH_INT_ARRAYS(FREE_I)
 #undef FREE_D
 #undef FREE_I
-  disph_cells_free(&ctx->tree);
+  /* the tree's memory is the context's (neighbours/ builds it) */
+  free(ctx->tree.cells);
+  free(ctx->tree.groups);
+  memset(&ctx->tree, 0, sizeof ctx->tree);
 }
 
 DISPH_API void disph_ctx_free(disph_ctx *ctx) {
@@ -317,34 +316,3 @@ DISPH_API const char *disph_version_string(void) {
 }
 DISPH_API int disph_abi_version(void) { return DISPH_ABI_VERSION; }
 
-#ifndef DISPH_BUILD_FLAGS
-#define DISPH_BUILD_FLAGS "unknown"
-#endif
-#ifndef DISPH_GIT_HASH
-#define DISPH_GIT_HASH "unknown"
-#endif
-#ifdef _OPENMP
-#define DISPH_OMP_STR "openmp=on"
-#else
-#define DISPH_OMP_STR "openmp=off"
-#endif
-#ifdef __VERSION__
-#define DISPH_CC_STR __VERSION__
-#else
-#define DISPH_CC_STR "unknown compiler"
-#endif
-
-/* one static string per instruction-set level (the loops chosen when the
- * library was loaded, disph_scan_get_level) */
-#define BUILD_INFO(SIMD)                                                                     \
-  "libdisph " STR(DISPH_VERSION_MAJOR) "." STR(DISPH_VERSION_MINOR) "." STR(                 \
-      DISPH_VERSION_PATCH) "; cc " DISPH_CC_STR "; flags " DISPH_BUILD_FLAGS "; " DISPH_OMP_STR \
-                           "; simd " SIMD "; git " DISPH_GIT_HASH
-DISPH_API const char *disph_build_info(void) {
-  switch (disph_simd_level()) {
-  case 1: return BUILD_INFO("avx2");
-  case 2: return BUILD_INFO("avx2+avx512f");
-  case 3: return BUILD_INFO("avx512f");
-  default: return BUILD_INFO("portable");
-  }
-}

@@ -246,6 +246,8 @@ int disph_ctx_seterr(disph_ctx *ctx, int code, const char *fmt, ...)
     ;
 void disph_ctx_clear_error(disph_ctx *ctx);
 void disph_ctx_free_state(disph_ctx *ctx); /* particle arrays and cells */
+/* every parameter at its default (the table, params.h): a new context */
+void disph_param_defaults(disph_ctx *ctx);
 int disph_ctx_ipar(const disph_ctx *ctx, int p);
 double disph_ctx_ngb(const disph_ctx *ctx);
 double disph_wall_seconds(void);
@@ -254,7 +256,6 @@ double disph_wall_seconds(void);
 int disph_cells_build(disph_ctx *ctx);
 void disph_cells_refresh_h(disph_ctx *ctx);
 void disph_cells_refresh_pos(disph_ctx *ctx);
-void disph_cells_free(disph_tree *t);
 /* Candidate ranges for a box [lo, hi] and search radius R: cells whose box
  * is closer than max(R, use_hmax ? 2 hmax : 0).  Appends to *out (grown). */
 int disph_cells_walk(const disph_ctx *ctx, const double lo[3], const double hi[3], double R,
@@ -514,7 +515,7 @@ size_t disph_first_bad(const disph_ctx *ctx,
                                   size_t k),
                        const void *user, const double *aux);
 
-/* particles.c: the array behind a public double field id, or NULL (another
+/* arrays.c: the array behind a public double field id, or NULL (another
  * id, or an optional array of fields.h not allocated: it reads as its fill
  * value); the member holding it */
 double *disph_field_ptr(const disph_ctx *ctx, int field);
@@ -522,18 +523,24 @@ double *disph_field_ptr(const disph_ctx *ctx, int field);
  * its need (fields.h) */
 double disph_field_fill(int field);
 int disph_field_need(int field);
-/* Free a held P (fields.h EOSP) that reads for every particle as the one
- * derived from S (disph_P without it): the caller knows the scheme's P is
- * not the EOS's. */
-void disph_P_unhold(disph_ctx *ctx);
 double **disph_field_slot(disph_ctx *ctx, int field);
-/* Allocate the optional arrays of fields.h that the configuration of ctx
- * uses and are not yet allocated (each holding its fill value); DISPH_OK or
- * DISPH_ERR_NOMEM (with the message).  Every compute call starts with it. */
-int disph_fields_ensure(disph_ctx *ctx);
+/* A new array of nc n doubles, every value fill (NULL when out of memory). */
+double *disph_array_new(size_t n, int nc, double fill);
 /* Allocate the array at *a (&ctx->member of a row of fields.h) if it is
  * NULL, holding its fill value (a write to an optional array first calls
  * this); DISPH_OK or DISPH_ERR_NOMEM. */
 int disph_array_alloc(disph_ctx *ctx, double **a);
+
+/* schemes/scheme_fields.c: does the configuration of ctx use an optional
+ * array whose need (fields.h) is `need`? */
+int disph_fields_needed(const disph_ctx *ctx, int need);
+/* Free a held P (fields.h EOSP) that reads for every particle as the one
+ * derived from S (disph_P without it): the caller knows the scheme's P is
+ * not the EOS's. */
+void disph_P_unhold(disph_ctx *ctx);
+/* Allocate the optional arrays of fields.h that the configuration of ctx
+ * uses and are not yet allocated (each holding its fill value); DISPH_OK or
+ * DISPH_ERR_NOMEM (with the message).  Every compute call starts with it. */
+int disph_fields_ensure(disph_ctx *ctx);
 
 #endif

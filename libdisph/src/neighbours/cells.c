@@ -259,12 +259,6 @@ void disph_cells_refresh_h(disph_ctx *ctx) { update_boxes(ctx, 0); }
  * fresh build's). */
 void disph_cells_refresh_pos(disph_ctx *ctx) { update_boxes(ctx, 1); }
 
-void disph_cells_free(disph_tree *t) {
-  free(t->cells);
-  free(t->groups);
-  memset(t, 0, sizeof *t);
-}
-
 /* On failure the cells no longer match the positions (tree_stale): the next
  * compute call rebuilds them (api.c), so that no pass ever walks a stale or
  * half-built tree. */

@@ -3,7 +3,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "disph_internal.h"
+#include "core/disph_internal.h"
 
 static const char *AXIS = "xyz";
 
@@ -87,61 +87,6 @@ static int is_force_field(int field) {
   }
 }
 
-/* The `need` column of fields.h: does the configuration of ctx use it? */
-static int needed(const disph_ctx *ctx, int need) {
-  const disph_scheme_def *sch = disph_scheme_get(disph_ctx_ipar(ctx, DISPH_PARAM_SCHEME));
-  const int sw = disph_ctx_ipar(ctx, DISPH_PARAM_AV_SWITCH);
-  switch (need) {
-  case DISPH_NEED_ALWAYS: return 1;
-  case DISPH_NEED_WEIGHT: return sch && (sch->kick_weight || sch->eos_derivs);
-  case DISPH_NEED_SWITCH: return sw != DISPH_AV_SWITCH_NONE;
-  case DISPH_NEED_CULLEN: return sw == DISPH_AV_SWITCH_CULLEN;
-  case DISPH_NEED_DIVCURL: /* the density pass's divcurl */
-    return sw != DISPH_AV_SWITCH_NONE ||
-           (disph_ctx_ipar(ctx, DISPH_PARAM_AV_BALSARA) && disph_ctx_ipar(ctx, DISPH_PARAM_DIM) >= 2);
-  case DISPH_NEED_DERIVED: return 0; /* never held */
-  case DISPH_NEED_EOSP: return sch && sch->uses_eos; /* else P = (gamma - 1) q: disph_P */
-  case DISPH_NEED_GRADHF: /* f != 1: grad-h, h from the formulation's weights */
-  case DISPH_NEED_GRADHG: /* G != 0: grad-h, a number-density h */
-    return disph_ctx_ipar(ctx, DISPH_PARAM_GRADH) &&
-           (disph_ctx_ipar(ctx, DISPH_PARAM_H_WEIGHT) == DISPH_H_WEIGHT_NUMBER) ==
-               (need == DISPH_NEED_GRADHG);
-  default: return 1;
-  }
-}
-
-/* One array of nc n doubles, every value fill (NULL when out of memory). */
-static double *new_array(size_t n, int nc, double fill) {
-  if (fill == 0.0) return disph_calloc((size_t)nc * n, sizeof(double));
-  double *a = disph_malloc((size_t)nc * n * sizeof(double));
-  if (a)
-    for (size_t i = 0; i < (size_t)nc * n; i++) a[i] = fill;
-  return a;
-}
-
-/* Allocate the array at *a (a member of ctx: a row of fields.h) if it is
- * NULL, holding its fill value. */
-int disph_array_alloc(disph_ctx *ctx, double **a) {
-  if (*a) return DISPH_OK;
-#define ROW_ALLOC(m, nc, id, name, kind, check, need, fill) \
-  if (a == &ctx->m) *a = new_array(ctx->n, nc, fill);
-  DISPH_DOUBLE_ARRAYS(ROW_ALLOC)
-#undef ROW_ALLOC
-  if (!*a)
-    return disph_ctx_seterr(ctx, DISPH_ERR_NOMEM, "out of memory for the arrays of %zu particles",
-                            ctx->n);
-  return DISPH_OK;
-}
-
-int disph_fields_ensure(disph_ctx *ctx) {
-  int rc = DISPH_OK;
-#define ROW_ENSURE(m, nc, id, name, kind, check, need, fill) \
-  if (!rc && !ctx->m && needed(ctx, DISPH_NEED_##need)) rc = disph_array_alloc(ctx, &ctx->m);
-  DISPH_DOUBLE_ARRAYS(ROW_ENSURE)
-#undef ROW_ENSURE
-  return rc;
-}
-
 /* 1 for a public double field id */
 static int is_double_field(int field) {
   switch (field) {
@@ -151,41 +96,6 @@ static int is_double_field(int field) {
 #undef CASE_D
   default: return 0;
   }
-}
-
-/* What an unallocated public double field reads as (fields.h, fill) */
-double disph_field_fill(int field) {
-  switch (field) {
-#define CASE_FILL(m, nc, id, name, kind, check, need, fill) \
-  case id: return fill;
-    DISPH_PUBLIC_DOUBLE_ARRAYS(CASE_FILL)
-#undef CASE_FILL
-  default: return 0.0;
-  }
-}
-
-int disph_field_need(int field) {
-  switch (field) {
-#define CASE_NEED(m, nc, id, name, kind, check, need, fill) \
-  case id: return DISPH_NEED_##need;
-    DISPH_PUBLIC_DOUBLE_ARRAYS(CASE_NEED)
-#undef CASE_NEED
-  default: return DISPH_NEED_ALWAYS;
-  }
-}
-
-void disph_P_unhold(disph_ctx *ctx) {
-  double *P = ctx->P;
-  if (!P) return;
-  ctx->P = NULL; /* disph_P now derives it */
-  for (size_t k = 0; k < ctx->n; k++) {
-    const double d = disph_P(ctx, k);
-    if (memcmp(&d, &P[k], sizeof d)) {
-      ctx->P = P;
-      return;
-    }
-  }
-  free(P);
 }
 
 DISPH_API int disph_set_particles(disph_ctx *ctx, size_t n, const double *pos, const double *vel,
@@ -216,7 +126,7 @@ DISPH_API int disph_set_particles(disph_ctx *ctx, size_t n, const double *pos, c
   /* the arrays of fields.h that the configuration uses (the others follow
    * when needed: disph_fields_ensure) */
 #define ALLOC_D(m, nc, id, name, kind, check, need, fill) \
-  if (needed(&tmp, DISPH_NEED_##need)) fail |= !(tmp.m = new_array(n, nc, fill));
+  if (disph_fields_needed(&tmp, DISPH_NEED_##need)) fail |= !(tmp.m = disph_array_new(n, nc, fill));
 #define ALLOC_I(m, id, name, kind) fail |= !(tmp.m = disph_calloc(n, sizeof(int32_t)));
   DISPH_DOUBLE_ARRAYS(ALLOC_D)
   DISPH_INT_ARRAYS(ALLOC_I)
@@ -255,29 +165,6 @@ DISPH_API int disph_set_particles(disph_ctx *ctx, size_t n, const double *pos, c
   disph_invalidate(ctx, DISPH_STALE_DENSITY);
   disph_ctx_clear_error(ctx);
   return DISPH_OK;
-}
-
-/* The member holding the array of a public double field (NULL for another id). */
-double **disph_field_slot(disph_ctx *ctx, int field) {
-  switch (field) {
-#define CASE_SLOT(m, nc, id, name, kind, check, need, fill) \
-  case id: return &ctx->m;
-    DISPH_PUBLIC_DOUBLE_ARRAYS(CASE_SLOT)
-#undef CASE_SLOT
-  default: return NULL;
-  }
-}
-
-/* The array behind a public double field (NULL for another id, or an
- * optional array not allocated: it reads as its fill value). */
-double *disph_field_ptr(const disph_ctx *ctx, int field) {
-  switch (field) {
-#define CASE_PTR(m, nc, id, name, kind, check, need, fill) \
-  case id: return ctx->m;
-    DISPH_PUBLIC_DOUBLE_ARRAYS(CASE_PTR)
-#undef CASE_PTR
-  default: return NULL;
-  }
 }
 
 static int need_particles(disph_ctx *ctx, size_t n) {
@@ -489,22 +376,3 @@ DISPH_API int disph_get_field(const disph_ctx *ctx_c, int field, size_t n, doubl
   return DISPH_OK;
 }
 
-size_t disph_first_bad(const disph_ctx *ctx,
-                       int (*bad)(const disph_ctx *ctx, const void *user, const double *aux,
-                                  size_t k),
-                       const void *user, const double *aux) {
-  const size_t n = ctx->n, nch = (n + DISPH_CHECK_CHUNK - 1) / DISPH_CHECK_CHUNK;
-  size_t kbad = n;
-  const int nt = DISPH_PAR_THREADS(ctx, n);
-  (void)nt; /* unused without OpenMP */
-#pragma omp parallel for num_threads(nt) schedule(static) reduction(min : kbad)
-  for (size_t c = 0; c < nch; c++) {
-    const size_t k1 = (c + 1) * DISPH_CHECK_CHUNK < n ? (c + 1) * DISPH_CHECK_CHUNK : n;
-    for (size_t k = c * DISPH_CHECK_CHUNK; k < k1; k++)
-      if (ctx->active[k] && bad(ctx, user, aux, k)) {
-        if (k < kbad) kbad = k;
-        break;
-      }
-  }
-  return kbad;
-}

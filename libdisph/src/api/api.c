@@ -36,7 +36,7 @@ DISPH_API int disph_compute_density(disph_ctx *ctx) {
   int rc = check_ready(ctx);
   if (rc) return rc;
   const double t0 = disph_wall_seconds();
-  rc = disph_density_run(ctx, 1);
+  rc = disph_density_run(ctx, disph_step_ws_bytes(ctx));
   ctx->lib_seconds += disph_wall_seconds() - t0;
   if (rc) return rc;
   disph_validate(ctx, DISPH_STALE_DENSITY);

@@ -429,8 +429,11 @@ static inline double disph_array_saved(const disph_ctx *ctx, const double *a, in
 
 /* density.c, forces.c */
 struct disph_scheme_def;
-/* restore_h: a failed pass restores h (0: the caller restores it itself) */
-int disph_density_run(disph_ctx *ctx, int restore_h);
+/* restore_bytes > 0: a failed pass restores h from a copy it keeps in the
+ * DISPH_WS_STEP buffer, taken at that size (at least n doubles: the step's
+ * size, disph_step_ws_bytes, so that a step reuses the buffer); 0: the
+ * caller restores h itself */
+int disph_density_run(disph_ctx *ctx, size_t restore_bytes);
 /* One density pass with the given formulation (a scheme's prepare hook may
  * run another formulation's pass, e.g. GDISPH's start from the SSPH volume). */
 int disph_density_pass(disph_ctx *ctx, const struct disph_scheme_def *sch);

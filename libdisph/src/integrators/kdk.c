@@ -13,7 +13,7 @@
 static int opening_passes(disph_ctx *ctx) {
   int rc = DISPH_OK;
   if (!ctx->have_forces && !ctx->xfn) {
-    if (!ctx->have_density && (rc = disph_density_run(ctx, 1))) return rc;
+    if (!ctx->have_density && (rc = disph_density_run(ctx, disph_step_ws_bytes(ctx)))) return rc;
     disph_validate(ctx, DISPH_STALE_DENSITY);
     if ((rc = disph_forces_run(ctx))) return rc;
     disph_validate(ctx, DISPH_STALE_FORCES);
@@ -21,7 +21,7 @@ static int opening_passes(disph_ctx *ctx) {
     if (!ctx->have_density) {
       rc = disph_exchange(ctx, DISPH_EXCHANGE_DENSITY, DISPH_OK, NULL);
       if (!rc) rc = disph_cells_build(ctx);
-      if (!rc) rc = disph_density_run(ctx, 1);
+      if (!rc) rc = disph_density_run(ctx, disph_step_ws_bytes(ctx));
       if (rc) disph_invalidate(ctx, DISPH_STALE_DENSITY);
       else disph_validate(ctx, DISPH_STALE_DENSITY);
     }

@@ -787,19 +787,19 @@ static int density_run(disph_ctx *ctx) {
   return disph_density_pass(ctx, sch);
 }
 
-/* A failed pass leaves h as it was (with restore_h; a caller that restores
+/* A failed pass leaves h as it was (with restore_bytes; a caller that restores
  * h itself on failure, e.g. disph_step from its backup, saves the copy): the
  * SSPH start of GDISPH / DISPH_EOS (prepare) and the final checks of a pass
  * run after h is written (found by tests/fuzz: DISPH_EOS with m = 2.4e-308,
  * rho underflowing to 0). */
-int disph_density_run(disph_ctx *ctx, int restore_h) {
+int disph_density_run(disph_ctx *ctx, size_t restore_bytes) {
   const size_t n = ctx->n;
   /* the pass writes its outputs in place: until it succeeds none of them is
    * valid (tests/fuzz: a failed pass after a stalled step left div v = inf
    * readable with DISPH_OK); the callers set the flags again on success */
   disph_invalidate(ctx, DISPH_STALE_DENSITY);
   double *h0 = NULL;
-  if (restore_h) {
+  if (restore_bytes) {
     /* in the step's work buffer, at the step's size: the callers that restore
      * h here (disph_compute_density, the opening passes of a step) hold no
      * backup in it, and a step then reuses it.  (A buffer of its own, or a
@@ -807,7 +807,7 @@ int disph_density_run(disph_ctx *ctx, int restore_h) {
      * resident: 8 bytes a particle on top of a step's peak.  The pages
      * beyond h0 stay untouched until a step; the step's buffer holds at
      * least 12 doubles a particle.) */
-    h0 = disph_ws_take(ctx, DISPH_WS_STEP, disph_step_ws_bytes(ctx));
+    h0 = disph_ws_take(ctx, DISPH_WS_STEP, restore_bytes);
     if (!h0) return disph_ctx_seterr(ctx, DISPH_ERR_NOMEM, "out of memory in the density pass");
     memcpy(h0, ctx->h, n * sizeof *h0);
   }

@@ -409,7 +409,7 @@ def test_stiffened_solver_refuses_bad_states():
 # ---------------------------------------------------------------------------
 # Rankine-Hugoniot states
 # ---------------------------------------------------------------------------
-from disph import hugoniot as hug  # noqa: E402
+from disph.exact import hugoniot as hug  # noqa: E402
 
 # granite, symmetric impact at +-v (u0 = 0, P0 = 0), from this solver; the
 # independent checks are the residuals and the brentq re-solve below

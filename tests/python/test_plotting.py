@@ -2,7 +2,8 @@
 the SPH density integrated along the line of sight."""
 import numpy as np
 
-from disph import Context, plotting
+from disph import Context
+from disph.analysis import plotting
 from disph.snapshot import Snapshot
 
 

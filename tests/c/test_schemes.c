@@ -1,0 +1,205 @@
+/* test_schemes.c -- what the formulations are (schemes/, disph_scheme_*):
+ * 1. DISPH_EOS is GDISPH at zeta = 1: the two give bit for bit the same
+ *    state (pos, vel, u, Z, P and every other field disph_get_field reads),
+ *    the same time steps, return codes and statistics over several steps, for
+ *    the ideal gas, a stiffened gas and a mixture of the two, with and without
+ *    grad-h, both h weights, P_REF > 0, a viscosity switch, and individual
+ *    time steps with the limiter; DISPH_PARAM_ZETA does not change DISPH_EOS.
+ *    The comparison can fail: GDISPH at zeta = 0.5 differs from DISPH_EOS.
+ */
+#include <math.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "disph.h"
+#include "testlib.h"
+
+/* ---- a small scene: a perturbed lattice with a contact and a shear ------- */
+typedef struct scene {
+  int dim;
+  size_t n;
+  double *pos, *vel, *m, *u, *h;
+  int32_t *mat;
+} scene;
+
+static uint64_t rng;
+static double rnd(void) { /* splitmix64 -> [0, 1) */
+  uint64_t z = (rng += 0x9E3779B97F4A7C15ULL);
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
+  z ^= z >> 31;
+  return (double)(z >> 11) * (1.0 / 9007199254740992.0);
+}
+
+static void scene_make(scene *s, int dim) {
+  const int side = dim == 2 ? 16 : 8;
+  size_t n = 1;
+  for (int d = 0; d < dim; d++) n *= (size_t)side;
+  s->dim = dim, s->n = n;
+  s->pos = calloc(3 * n, sizeof(double)), s->vel = calloc(3 * n, sizeof(double));
+  s->m = calloc(n, sizeof(double)), s->u = calloc(n, sizeof(double));
+  s->h = calloc(n, sizeof(double)), s->mat = calloc(n, sizeof(int32_t));
+  rng = 777u + (uint64_t)dim;
+  const double dx = 1.0 / side;
+  for (size_t i = 0; i < n; i++) {
+    size_t k = i;
+    double x[3] = {0, 0, 0}, vol = 1;
+    for (int d = 0; d < dim; d++) {
+      x[d] = ((double)(k % (size_t)side) + 0.5 + 0.2 * (rnd() - 0.5)) * dx;
+      k /= (size_t)side;
+      vol *= dx;
+    }
+    for (int d = 0; d < 3; d++) s->pos[3 * i + d] = x[d];
+    s->vel[3 * i] = 0.3 * sin(6.283185307179586 * x[1]) - 0.2 * (x[0] - 0.5);
+    s->vel[3 * i + 1] = 0.1 * cos(6.283185307179586 * x[0]);
+    if (dim > 2) s->vel[3 * i + 2] = 0.05 * (rnd() - 0.5);
+    s->u[i] = (x[0] < 0.5 ? 1.0 : 2.5) * (x[0] < 0.2 && x[1] < 0.2 ? 3.0 : 1.0);
+    s->m[i] = vol * (x[0] < 0.5 ? 1.0 : 0.4);
+    s->h[i] = 1.2 * dx;
+    s->mat[i] = x[1] > 0.5;
+  }
+}
+
+static void scene_free(scene *s) {
+  free(s->pos), free(s->vel), free(s->m), free(s->u), free(s->h), free(s->mat);
+}
+
+/* ---- 1. DISPH_EOS = GDISPH at zeta = 1 ----------------------------------- */
+enum { EOS_IDEAL, EOS_STIFFENED, EOS_MIXED };
+
+typedef struct config {
+  int dim, gradh, hweight, eos, avswitch, timesteps;
+  double p_ref;
+} config;
+
+/* a context of scheme for c and s (zeta set only when zeta > 0) */
+static disph_ctx *make(const config *c, const scene *s, int scheme, double zeta) {
+  disph_ctx *x = disph_ctx_create();
+  int rc = 0;
+  rc |= disph_ctx_set_param(x, DISPH_PARAM_DIM, c->dim);
+  rc |= disph_ctx_set_param(x, DISPH_PARAM_SCHEME, scheme);
+  if (zeta > 0) rc |= disph_ctx_set_param(x, DISPH_PARAM_ZETA, zeta);
+  rc |= disph_ctx_set_param(x, DISPH_PARAM_GRADH, c->gradh);
+  rc |= disph_ctx_set_param(x, DISPH_PARAM_H_WEIGHT, c->hweight);
+  rc |= disph_ctx_set_param(x, DISPH_PARAM_AV_SWITCH, c->avswitch);
+  rc |= disph_ctx_set_param(x, DISPH_PARAM_TIMESTEPS, c->timesteps);
+  rc |= disph_ctx_set_param(x, DISPH_PARAM_GAMMA, 1.4);
+  rc |= disph_ctx_set_param(x, DISPH_PARAM_P_REF, c->p_ref);
+  for (int d = 0; d < c->dim; d++) rc |= disph_ctx_set_param(x, DISPH_PARAM_PERIODIC_X + d, 1);
+  if (c->eos != EOS_IDEAL) {
+    const double st[2] = {2.0, 0.3};
+    rc |= disph_ctx_set_param(x, DISPH_PARAM_P_FLOOR, 0.01);
+    rc |= disph_ctx_set_material(x, c->eos == EOS_MIXED ? 1 : 0, DISPH_EOS_STIFFENED, st, 2);
+  }
+  rc |= disph_set_particles(x, s->n, s->pos, s->vel, s->m, s->u, s->h);
+  if (c->eos == EOS_MIXED) rc |= disph_set_field_i32(x, DISPH_FIELD_MATERIAL, s->n, s->mat);
+  CHECK(rc == 0, "set-up of %s: %s", disph_scheme_name(scheme), disph_ctx_last_error(x));
+  return x;
+}
+
+/* Every double and int32 field (return code and bytes) and every statistic
+ * but the wall clock of a and b the same?  The first difference goes to why. */
+static int same_state(disph_ctx *a, disph_ctx *b, size_t n, char *why, size_t nwhy) {
+  double *fa = malloc(3 * n * sizeof *fa), *fb = malloc(3 * n * sizeof *fb);
+  int32_t *ia = malloc(n * sizeof *ia), *ib = malloc(n * sizeof *ib);
+  int same = fa && fb && ia && ib;
+  for (int f = 0; same && f < 64; f++) {
+    const int nc = disph_field_components(f);
+    if (nc <= 0) continue;
+    const int ra = disph_get_field(a, f, n, fa), rb = disph_get_field(b, f, n, fb);
+    if (ra != rb || (ra == DISPH_OK && memcmp(fa, fb, (size_t)nc * n * sizeof *fa))) {
+      snprintf(why, nwhy, "field %s (rc %d, %d)", disph_field_name(f), ra, rb);
+      same = 0;
+    }
+    const int qa = disph_get_field_i32(a, f, n, ia), qb = disph_get_field_i32(b, f, n, ib);
+    if (same && (qa != qb || (qa == DISPH_OK && memcmp(ia, ib, n * sizeof *ia)))) {
+      snprintf(why, nwhy, "int field %s", disph_field_name(f));
+      same = 0;
+    }
+  }
+  for (int st = 0; same && st < 64; st++) {
+    if (st == DISPH_STAT_LIB_SECONDS) continue;
+    double va = 0, vb = 0;
+    const int ra = disph_get_stat(a, st, &va), rb = disph_get_stat(b, st, &vb);
+    if (ra != rb || memcmp(&va, &vb, sizeof va)) {
+      snprintf(why, nwhy, "statistic %d (%g, %g)", st, va, vb);
+      same = 0;
+    }
+  }
+  free(fa), free(fb), free(ia), free(ib);
+  return same;
+}
+
+/* steps of a and b side by side: 1 while every step's return code, dt and
+ * the state after it agree (why: the first difference) */
+static int same_run(disph_ctx *a, disph_ctx *b, size_t n, int steps, char *why, size_t nwhy) {
+  for (int s = 0; s < steps; s++) {
+    double da = 0, db = 0;
+    const int ra = disph_step(a, 0.02, &da), rb = disph_step(b, 0.02, &db);
+    if (ra != rb || memcmp(&da, &db, sizeof da)) {
+      snprintf(why, nwhy, "step %d: rc %d, %d, dt %g, %g", s, ra, rb, da, db);
+      return 0;
+    }
+    if (ra != DISPH_OK) {
+      snprintf(why, nwhy, "step %d failed: %s", s, disph_ctx_last_error(a));
+      return 0;
+    }
+    if (!same_state(a, b, n, why, nwhy)) return 0;
+  }
+  return 1;
+}
+
+static void test_preset(void) {
+  static const config cfgs[] = {
+      {2, 1, DISPH_H_WEIGHT_NUMBER, EOS_IDEAL, DISPH_AV_SWITCH_NONE, DISPH_TIMESTEPS_GLOBAL, 0},
+      {2, 0, DISPH_H_WEIGHT_NUMBER, EOS_IDEAL, DISPH_AV_SWITCH_NONE, DISPH_TIMESTEPS_GLOBAL, 0},
+      {2, 1, DISPH_H_WEIGHT_SCHEME, EOS_IDEAL, DISPH_AV_SWITCH_NONE, DISPH_TIMESTEPS_GLOBAL, 0},
+      {2, 0, DISPH_H_WEIGHT_SCHEME, EOS_IDEAL, DISPH_AV_SWITCH_CULLEN, DISPH_TIMESTEPS_GLOBAL, 0},
+      {2, 1, DISPH_H_WEIGHT_NUMBER, EOS_STIFFENED, DISPH_AV_SWITCH_NONE, DISPH_TIMESTEPS_GLOBAL,
+       0},
+      {2, 0, DISPH_H_WEIGHT_NUMBER, EOS_STIFFENED, DISPH_AV_SWITCH_NONE, DISPH_TIMESTEPS_GLOBAL,
+       0.5},
+      {2, 1, DISPH_H_WEIGHT_NUMBER, EOS_MIXED, DISPH_AV_SWITCH_MORRIS, DISPH_TIMESTEPS_GLOBAL,
+       0.2},
+      {2, 1, DISPH_H_WEIGHT_NUMBER, EOS_IDEAL, DISPH_AV_SWITCH_NONE, DISPH_TIMESTEPS_INDIVIDUAL,
+       0},
+      {2, 0, DISPH_H_WEIGHT_NUMBER, EOS_STIFFENED, DISPH_AV_SWITCH_CULLEN,
+       DISPH_TIMESTEPS_INDIVIDUAL, 0},
+      {3, 1, DISPH_H_WEIGHT_NUMBER, EOS_IDEAL, DISPH_AV_SWITCH_NONE, DISPH_TIMESTEPS_GLOBAL, 0},
+      {3, 0, DISPH_H_WEIGHT_SCHEME, EOS_MIXED, DISPH_AV_SWITCH_NONE, DISPH_TIMESTEPS_INDIVIDUAL,
+       0},
+  };
+  const int ncfg = (int)(sizeof cfgs / sizeof cfgs[0]);
+  scene sc[4];
+  scene_make(&sc[2], 2), scene_make(&sc[3], 3);
+  char why[256];
+  for (int i = 0; i < ncfg; i++) {
+    const config *c = &cfgs[i];
+    const scene *s = &sc[c->dim];
+    char lab[160];
+    snprintf(lab, sizeof lab, "%dD gradh %d h_weight %d eos %d switch %d timesteps %d p_ref %g",
+             c->dim, c->gradh, c->hweight, c->eos, c->avswitch, c->timesteps, c->p_ref);
+    /* DISPH_EOS keeps the default zeta (0.1, unused) in one run and 0.3 in the other */
+    disph_ctx *e = make(c, s, DISPH_SCHEME_DISPH_EOS, i % 2 ? 0.3 : 0);
+    disph_ctx *g = make(c, s, DISPH_SCHEME_GDISPH, 1.0);
+    why[0] = 0;
+    const int same = same_run(e, g, s->n, 6, why, sizeof why);
+    CHECK(same, "%s: disph_eos and gdisph at zeta = 1 differ: %s", lab, why);
+    printf("  preset %s: %s\n", lab, same ? "bitwise equal" : why);
+    disph_ctx_free(e), disph_ctx_free(g);
+  }
+  /* the comparison sees a difference where there is one */
+  disph_ctx *e = make(&cfgs[0], &sc[2], DISPH_SCHEME_DISPH_EOS, 0);
+  disph_ctx *g = make(&cfgs[0], &sc[2], DISPH_SCHEME_GDISPH, 0.5);
+  CHECK(!same_run(e, g, sc[2].n, 2, why, sizeof why),
+        "gdisph at zeta = 0.5 gives disph_eos's bits");
+  disph_ctx_free(e), disph_ctx_free(g);
+  scene_free(&sc[2]), scene_free(&sc[3]);
+}
+
+int main(void) {
+  test_preset();
+  return TEST_SUMMARY("test_schemes");
+}

@@ -18,7 +18,7 @@ typedef struct param_def {
 static const param_def PARAMS[DISPH_NPARAM] = {
     {NULL, 0, 0, 0, 0},
     {"dim", 3, 1, 3, 1},
-    {"scheme", DISPH_SCHEME_DISPH, 0, 3, 1},
+    {"scheme", DISPH_SCHEME_DISPH, 0, DISPH_NSCHEME - 1, 1},
     {"gradh", 1, 0, 1, 1},
     {"kernel", DISPH_KERNEL_CUBIC, 0, 3, 1},
     {"ngb", 0, 0, 1e4, 0},

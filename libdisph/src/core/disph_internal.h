@@ -459,9 +459,24 @@ typedef struct disph_scheme_def {
    * the force pass (terminated by -1). */
   const int *ghost_density_fields, *ghost_force_fields;
 } disph_scheme_def;
+/* The registry: one row per formulation, X(its enum disph_scheme value, the
+ * disph_scheme_def its schemes/scheme_*.c defines).  It gives the lookup
+ * (scheme.c), the declarations below and DISPH_NSCHEME (the range of
+ * DISPH_PARAM_SCHEME); the ids are 0 .. DISPH_NSCHEME - 1 (checked in
+ * scheme.c).  Adding a formulation: docs/adding_a_formulation.md. */
+#define DISPH_SCHEMES(X)                            \
+  X(DISPH_SCHEME_SSPH, disph_scheme_ssph)           \
+  X(DISPH_SCHEME_DISPH, disph_scheme_disph)         \
+  X(DISPH_SCHEME_GDISPH, disph_scheme_gdisph)       \
+  X(DISPH_SCHEME_DISPH_EOS, disph_scheme_disph_eos)
+#define DISPH_SCHEME_DECL(id, def) extern const disph_scheme_def def;
+DISPH_SCHEMES(DISPH_SCHEME_DECL)
+#undef DISPH_SCHEME_DECL
+#define DISPH_SCHEME_COUNT(id, def) +1
+enum { DISPH_NSCHEME = 0 DISPH_SCHEMES(DISPH_SCHEME_COUNT) };
+#undef DISPH_SCHEME_COUNT
+/* the formulation of an enum disph_scheme value, or NULL */
 const disph_scheme_def *disph_scheme_get(int scheme);
-extern const disph_scheme_def disph_scheme_ssph, disph_scheme_disph, disph_scheme_gdisph,
-    disph_scheme_disph_eos;
 
 /* particles.c: the first active particle k (sorted order) with bad(ctx,
  * user, aux, k) != 0, or n; looked for in parallel over chunks of

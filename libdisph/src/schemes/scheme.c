@@ -1,15 +1,23 @@
 /* scheme.c -- registry of formulations: DISPH_SCHEME_* -> phase functions.
- * Looked up once per pass; the pair loops in density.c and forces.c are the
- * same for every formulation, which enters only through per-particle weights
- * and force coefficients (see disph_coeffs in disph_internal.h). */
+ * The rows are DISPH_SCHEMES (core/disph_internal.h); each formulation is
+ * its own schemes/scheme_*.c.  Looked up once per pass; the pair loops in
+ * density.c and forces.c are the same for every formulation, which enters
+ * only through per-particle weights and force coefficients (see
+ * disph_coeffs in disph_internal.h). */
 #include "core/disph_internal.h"
+
+/* every row's id in [0, DISPH_NSCHEME); the switch below refuses a repeated
+ * one, so the ids are exactly 0 .. DISPH_NSCHEME - 1 */
+#define ROW_IN_RANGE(id, def) DISPH_STATIC_ASSERT((int)(id) >= 0 && (int)(id) < (int)DISPH_NSCHEME, def##_id);
+DISPH_SCHEMES(ROW_IN_RANGE)
+#undef ROW_IN_RANGE
 
 const disph_scheme_def *disph_scheme_get(int scheme) {
   switch (scheme) {
-  case DISPH_SCHEME_SSPH: return &disph_scheme_ssph;
-  case DISPH_SCHEME_DISPH: return &disph_scheme_disph;
-  case DISPH_SCHEME_GDISPH: return &disph_scheme_gdisph;
-  case DISPH_SCHEME_DISPH_EOS: return &disph_scheme_disph_eos;
+#define ROW_CASE(id, def) \
+  case id: return &def;
+    DISPH_SCHEMES(ROW_CASE)
+#undef ROW_CASE
   default: return 0;
   }
 }

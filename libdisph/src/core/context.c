@@ -178,9 +178,9 @@ DISPH_API int disph_ctx_set_param(disph_ctx *ctx, int param, double value) {
     return disph_ctx_seterr(ctx, DISPH_ERR_PARAM, "parameter %s = %g must be a whole number",
                             d->name, value);
   if (ctx->param[param] != value) {
-    /* Z means GDISPH's P^zeta dV or DISPH_EOS's Y: a switch between them restarts it */
-    if (param == DISPH_PARAM_SCHEME && (value == DISPH_SCHEME_DISPH_EOS ||
-                                        ctx->param[param] == DISPH_SCHEME_DISPH_EOS))
+    /* Z is made for the scheme's parameters: a preset fixes some (scheme.c) */
+    if (param == DISPH_PARAM_SCHEME &&
+        disph_scheme_restarts_weight((int)ctx->param[param], (int)value))
       ctx->z_set = 0;
     ctx->param[param] = value;
     /* Z = (P + P_REF)^zeta dV depends on zeta and P_REF, and the start of

@@ -426,9 +426,19 @@ typedef struct disph_coeffs {
 } disph_coeffs;
 typedef struct disph_scheme_def {
   const char *name;
+  /* a preset: the formulation preset_of with parameter preset_param fixed
+   * at preset_value (its hooks are preset_of's with that value; NULL, 0:
+   * a formulation of its own) */
+  const struct disph_scheme_def *preset_of;
+  int preset_param;
+  double preset_value;
+  /* every particle's material must be the ideal gas of DISPH_PARAM_GAMMA
+   * (checked before each density pass, with the materials being defined) */
+  int ideal_gas_only;
   /* weight w_j of the smoothed sum S_i = sum_j w_j W(r_ij, h_i) */
   void (*weights)(const disph_ctx *ctx, double *w);
-  /* before a density pass (NULL: nothing): e.g. initialise an evolved weight */
+  /* before a density pass, after the materials are checked (NULL:
+   * nothing): e.g. initialise an evolved weight */
   int (*prepare)(disph_ctx *ctx);
   /* from S_i (and f_i): rho of particle k (and P, cs unless uses_eos) */
   void (*finalise_density)(disph_ctx *ctx, size_t k);
@@ -477,6 +487,8 @@ enum { DISPH_NSCHEME = 0 DISPH_SCHEMES(DISPH_SCHEME_COUNT) };
 #undef DISPH_SCHEME_COUNT
 /* the formulation of an enum disph_scheme value, or NULL */
 const disph_scheme_def *disph_scheme_get(int scheme);
+/* 1 if Z must start again when DISPH_PARAM_SCHEME goes from `from` to `to` */
+int disph_scheme_restarts_weight(int from, int to);
 
 /* particles.c: the first active particle k (sorted order) with bad(ctx,
  * user, aux, k) != 0, or n; looked for in parallel over chunks of

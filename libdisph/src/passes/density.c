@@ -762,11 +762,9 @@ int disph_density_pass(disph_ctx *ctx, const disph_scheme_def *sch) {
 static int density_run(disph_ctx *ctx) {
   const disph_scheme_def *sch = disph_scheme_get(disph_ctx_ipar(ctx, DISPH_PARAM_SCHEME));
   disph_av_switch_start(ctx);
-  if (sch->prepare) {
-    int rc = sch->prepare(ctx);
-    if (rc) return rc;
-  }
-  return disph_density_pass(ctx, sch);
+  int rc = disph_eos_check(ctx, sch->ideal_gas_only, sch->name);
+  if (!rc && sch->prepare) rc = sch->prepare(ctx);
+  return rc ? rc : disph_density_pass(ctx, sch);
 }
 
 /* A failed pass leaves h as it was (with restore_h; a caller that restores

@@ -31,3 +31,12 @@ DISPH_API int disph_scheme_ghost_fields(int scheme, int pass, int *fields, int m
     if (fields && n < max) fields[n] = list[n];
   return n;
 }
+
+/* Z holds the weight made for the scheme's parameters, so a change of ZETA
+ * or P_REF restarts it (context.c); a preset fixes some of them (DISPH_EOS:
+ * zeta = 1), so a switch to or from a preset restarts it too.  Between the
+ * other formulations Z is kept (it is GDISPH's, unused by SSPH and DISPH). */
+int disph_scheme_restarts_weight(int from, int to) {
+  const disph_scheme_def *a = disph_scheme_get(from), *b = disph_scheme_get(to);
+  return (a && a->preset_of) || (b && b->preset_of);
+}

@@ -8,7 +8,8 @@
  * used for both so that energy is conserved exactly).
  * The density reported and used by the viscosity is rho_i = q_i / u_i = m_i / dV_i.
  * Ideal gas only (every particle's material the ideal gas of DISPH_PARAM_GAMMA;
- * DISPH_EOS is the formulation for any EOS); no artificial conduction. */
+ * DISPH_EOS, GDISPH at zeta = 1, is the formulation for any EOS: scheme_gdisph.c);
+ * no artificial conduction. */
 #include <math.h>
 
 #include "core/disph_internal.h"
@@ -16,8 +17,6 @@
 static void disph_weights(const disph_ctx *ctx, double *w) {
   for (size_t k = 0; k < ctx->n; k++) w[k] = ctx->mass[k] * ctx->u[k];
 }
-
-static int disph_prepare(disph_ctx *ctx) { return disph_eos_check(ctx, 1, "disph"); }
 
 static void disph_finalise_density(disph_ctx *ctx, size_t k) {
   const double g = ctx->param[DISPH_PARAM_GAMMA];
@@ -49,8 +48,8 @@ static const int disph_ghost_force[] = {DISPH_FIELD_H, DISPH_FIELD_Q, DISPH_FIEL
 
 const disph_scheme_def disph_scheme_disph = {
     .name = "disph",
+    .ideal_gas_only = 1,
     .weights = disph_weights,
-    .prepare = disph_prepare,
     .finalise_density = disph_finalise_density,
     .force_coeffs = disph_force_coeffs,
     .coeffs_mu = 1,

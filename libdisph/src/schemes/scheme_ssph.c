@@ -13,8 +13,6 @@ static void ssph_weights(const disph_ctx *ctx, double *w) {
   for (size_t k = 0; k < ctx->n; k++) w[k] = ctx->mass[k];
 }
 
-static int ssph_prepare(disph_ctx *ctx) { return disph_eos_check(ctx, 0, "ssph"); }
-
 static void ssph_finalise_density(disph_ctx *ctx, size_t k) { ctx->rho[k] = ctx->S[k]; }
 
 static void ssph_force_coeffs(const disph_ctx *ctx, size_t k, disph_coeffs *c) {
@@ -40,7 +38,6 @@ static const int ssph_ghost_force[] = {DISPH_FIELD_H, DISPH_FIELD_RHO, DISPH_FIE
 const disph_scheme_def disph_scheme_ssph = {
     .name = "ssph",
     .weights = ssph_weights,
-    .prepare = ssph_prepare,
     .finalise_density = ssph_finalise_density,
     .uses_eos = 1,
     .force_coeffs = ssph_force_coeffs,

@@ -6,6 +6,11 @@
  *    grad-h, both h weights, P_REF > 0, a viscosity switch, and individual
  *    time steps with the limiter; DISPH_PARAM_ZETA does not change DISPH_EOS.
  *    The comparison can fail: GDISPH at zeta = 0.5 differs from DISPH_EOS.
+ * 2. A formulation's pair_product (B and D of a neighbour formed in the pair
+ *    loop from two arrays it names) gives its force_coeffs' B and D bit for
+ *    bit for every particle, with and without grad-h, for both h weights,
+ *    in 2D and 3D; the force pass gives the same bits through it and through
+ *    the buffer of force_coeffs' values (DISPH with a held grad-h factor).
  */
 #include <math.h>
 #include <stdint.h>
@@ -13,6 +18,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "core/disph_internal.h"
 #include "disph.h"
 #include "testlib.h"
 
@@ -199,7 +205,65 @@ static void test_preset(void) {
   scene_free(&sc[2]), scene_free(&sc[3]);
 }
 
+/* ---- 2. the pair loop's product form = force_coeffs ---------------------- */
+static void test_pair_product(void) {
+  scene sc[4];
+  scene_make(&sc[2], 2), scene_make(&sc[3], 3);
+  int tested = 0;
+  for (int s = 0; s < (int)DISPH_NSCHEME; s++) {
+    const disph_scheme_def *def = disph_scheme_get(s);
+    if (!def->pair_product) continue;
+    for (int dim = 2; dim <= 3; dim++)
+      for (int gradh = 0; gradh < 2; gradh++)
+        for (int hw = 0; hw < 2; hw++) {
+          const config c = {dim, gradh, hw, EOS_IDEAL, DISPH_AV_SWITCH_NONE,
+                            DISPH_TIMESTEPS_GLOBAL, 0};
+          disph_ctx *x = make(&c, &sc[dim], s, 0);
+          CHECK(disph_compute_density(x) == DISPH_OK, "%s", disph_ctx_last_error(x));
+          const double *a = NULL, *b = NULL;
+          def->pair_product(x, &a, &b);
+          /* the loop's f: grad-h's f (GRADH 1), else 1 (f absent: forces.c) */
+          const int gradh1 = gradh && hw == DISPH_H_WEIGHT_SCHEME;
+          size_t bad = 0;
+          for (size_t k = 0; k < x->n; k++) {
+            disph_coeffs cf;
+            def->force_coeffs(x, k, &cf);
+            const double B = x->mass[k] * a[k];
+            const double D = (gradh1 ? B * x->f[k] : B) / b[k];
+            bad += memcmp(&B, &cf.B, sizeof B) || memcmp(&D, &cf.D, sizeof D);
+          }
+          CHECK(bad == 0, "%s %dD gradh %d h_weight %d: %zu particles' B, D differ from "
+                "force_coeffs'", def->name, dim, gradh, hw, bad);
+          tested++;
+          disph_ctx_free(x);
+        }
+  }
+  CHECK(tested > 0, "no formulation with a pair product");
+  /* DISPH, grad-h with a number-density h: f absent, the product form; with
+   * f held (allocated by a pass with the formulation's h weight, then 1
+   * everywhere) the force pass reads force_coeffs' buffer instead; both
+   * start the h solve from the same h */
+  const config c = {2, 1, DISPH_H_WEIGHT_NUMBER, EOS_IDEAL, DISPH_AV_SWITCH_NONE,
+                    DISPH_TIMESTEPS_GLOBAL, 0};
+  disph_ctx *p = make(&c, &sc[2], DISPH_SCHEME_DISPH, 0), *q = make(&c, &sc[2], DISPH_SCHEME_DISPH, 0);
+  CHECK(disph_ctx_set_param(q, DISPH_PARAM_H_WEIGHT, DISPH_H_WEIGHT_SCHEME) == DISPH_OK &&
+            disph_compute_density(q) == DISPH_OK &&
+            disph_ctx_set_param(q, DISPH_PARAM_H_WEIGHT, DISPH_H_WEIGHT_NUMBER) == DISPH_OK &&
+            disph_set_field(q, DISPH_FIELD_H, sc[2].n, sc[2].h) == DISPH_OK,
+        "%s", disph_ctx_last_error(q));
+  CHECK(p->f == NULL && q->f != NULL, "f held in one context only");
+  char why[256] = "";
+  CHECK(disph_compute_density(p) == DISPH_OK && disph_compute_forces(p) == DISPH_OK &&
+            disph_compute_density(q) == DISPH_OK && disph_compute_forces(q) == DISPH_OK,
+        "passes: %s %s", disph_ctx_last_error(p), disph_ctx_last_error(q));
+  CHECK(same_state(p, q, sc[2].n, why, sizeof why),
+        "disph forces through the pair product and through the buffer differ: %s", why);
+  disph_ctx_free(p), disph_ctx_free(q);
+  scene_free(&sc[2]), scene_free(&sc[3]);
+}
+
 int main(void) {
   test_preset();
+  test_pair_product();
   return TEST_SUMMARY("test_schemes");
 }

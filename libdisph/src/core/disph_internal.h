@@ -349,13 +349,15 @@ static inline double disph_courant_dt(const disph_ctx *ctx, size_t k) {
 }
 
 /* The pressure of particle k: the array where held (fields.h need EOSP);
- * absent (disph, whose density pass computes P = (gamma - 1) q from S = q),
- * that expression, as the pass computes it: while the density is valid
+ * absent (a formulation that takes no EOS, disph, whose density pass gives P
+ * from its outputs), the formulation's expression (its pressure hook,
+ * schemes/scheme.c), as the pass computes it: while the density is valid
  * gamma and the S of every particle the pass computed are those it used
  * (a change invalidates the density first).  An inactive particle, never
  * read by get_field, follows its current S (set_field of q). */
+double disph_scheme_pressure(const disph_ctx *ctx, size_t k);
 static inline double disph_P(const disph_ctx *ctx, size_t k) {
-  return ctx->P ? ctx->P[k] : (ctx->param[DISPH_PARAM_GAMMA] - 1.0) * ctx->S[k];
+  return ctx->P ? ctx->P[k] : disph_scheme_pressure(ctx, k);
 }
 
 /* What component c of particle k of a double array of fields.h (a, with nc
@@ -440,7 +442,8 @@ typedef struct disph_scheme_def {
   /* before a density pass, after the materials are checked (NULL:
    * nothing): e.g. initialise an evolved weight */
   int (*prepare)(disph_ctx *ctx);
-  /* from S_i (and f_i): rho of particle k (and P, cs unless uses_eos) */
+  /* from S_i (and f_i): rho of particle k (and P where held, cs unless
+   * uses_eos) */
   void (*finalise_density)(disph_ctx *ctx, size_t k);
   /* P and cs come from the particles' EOS (eos.c) after finalise_density;
    * eos_derivs: also P/rho and the log-derivatives of P (+ P_REF > 0) */
@@ -448,12 +451,18 @@ typedef struct disph_scheme_def {
   /* force coefficients of particle k (a function of its state and density
    * outputs alone: called more than once per pass, it gives the same bits) */
   void (*force_coeffs)(const disph_ctx *ctx, size_t k, disph_coeffs *c);
-  /* force_coeffs gives B = m u and D = B f / S (f = 1 where absent):
-   * the pair loop then forms B and D of a neighbour from m, u, f and S with
-   * the same operations instead of reading a buffer of them (disph) */
-  int coeffs_mu;
+  /* Optional (NULL: none): B and D of a neighbour formed in the pair loop
+   * from two particle arrays a and b that this names, B_j = m_j a_j and
+   * D_j = B_j f_j / b_j (f_j with grad-h's f, absent = 1 otherwise), instead
+   * of read from a buffer that force_coeffs filled (16 bytes a particle
+   * less at the peak of a step).  force_coeffs must give B and D with
+   * exactly these operations (tests/c/test_schemes.c checks it). */
+  void (*pair_product)(const disph_ctx *ctx, const double **a, const double **b);
   /* the field Q (energy density q) of particle k is S_k times this */
   double (*q_per_S)(const disph_ctx *ctx, size_t k);
+  /* without uses_eos, the pressure of particle k from its density outputs:
+   * P is then not held (fields.h EOSP) but derived where read (disph_P) */
+  double (*pressure)(const disph_ctx *ctx, size_t k);
   /* Evolved weight (Z; NULL for schemes without one).  The force pass hands
    * each active particle its hydrodynamic du/dt (with grad W(h_i) alone
    * without grad-h, needs_vrate) to end_forces; disph_step asks weight_dt

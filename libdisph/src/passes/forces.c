@@ -40,10 +40,11 @@ typedef struct fdata {
    * the pass's setup used when it held them (so the same bits) */
   const double *pos, *vel, *h;
   const double *B, *D, *G, *cs, *rho, *F, *mass;
-  /* with the scheme's coeffs_mu (MU): B = m u and D = B f / S of a
-   * neighbour formed from these (f only with grad-h's f, GRADH 1), the
-   * operations of its force_coeffs, instead of read from B and D */
-  const double *u, *S, *f;
+  /* with the scheme's pair_product (PROD): B = m a and D = B f / b of a
+   * neighbour formed from the arrays a, b it names (f only with grad-h's f,
+   * GRADH 1), the operations of its force_coeffs, instead of read from B
+   * and D */
+  const double *pa, *pb, *f;
   /* A_i, C_i (and E_i = C_i / B_i) of the particle whose pairs are summed:
    * its coefficients again (the same bits as the setup's) */
   const disph_ctx *ctx;
@@ -148,13 +149,13 @@ static int force_list(const disph_cand *b, double x0, double y0, double z0, doub
 #define SQRT1(x) sqrt(x)
 /* What the pair terms read of the neighbour (or of T's lanes), with GV(f)
  * gathering array fd->f for it and ZERO of type T: its mass, B and D (with
- * MU formed from m, u, f and S as the scheme's force_coeffs forms them), c_s,
- * rho, the Balsara factor and G.  One list for the scalar, two- and
+ * PROD formed from m, a, f and b as the scheme's force_coeffs forms them),
+ * c_s, rho, the Balsara factor and G.  One list for the scalar, two- and
  * four-wide loops. */
 #define PAIR_FIELDS(T, GV, ZERO)                                                              \
   const T mj = GV(mass);                                                                      \
-  const T Bj = MU ? mj * GV(u) : GV(B);                                                       \
-  const T Dj = MU ? (GRADH == 1 ? Bj * GV(f) : Bj) / GV(S) : GV(D);                           \
+  const T Bj = PROD ? mj * GV(pa) : GV(B);                                                    \
+  const T Dj = PROD ? (GRADH == 1 ? Bj * GV(f) : Bj) / GV(pb) : GV(D);                        \
   const T csj = GV(cs), rhoj = GV(rho), Fj = GV(F);                                           \
   const T Gj = GRADH == 2 ? GV(G) : ZERO
 /* 1/(2h) and the gradient norm sigma / (2h)^(D+1) of a particle (or of T's
@@ -260,7 +261,7 @@ static int force_list(const disph_cand *b, double x0, double y0, double z0, doub
 
 static inline __attribute__((always_inline)) int force_one(const fdata *fd, const disph_cand *b, size_t k, int self, fout *o,
                             flist *l, const int GRADH, const int AV, const int ZDIV,
-                            const int WIDE, const int MU) {
+                            const int WIDE, const int PROD) {
   const double *xi = fd->pos + 3 * k, *vi = fd->vel + 3 * k, *restrict vel = fd->vel;
   int nreal;
   disph_coeffs cf;
@@ -311,7 +312,7 @@ static inline __attribute__((always_inline)) int force_one(const fdata *fd, cons
     return force_one(f, b, k, self, o, l, G, A, Z, W, M);                                     \
   }
 /* the six loops of a coefficient source: MS empty (B, D from the buffer)
- * or _mu (formed in the pair loop, coeffs_mu) */
+ * or _prod (formed in the pair loop, the scheme's pair_product) */
 #define FORCE_VARIANTS6(SFX, ATTR, W, M, MS)                                                     \
   ATTR FORCE_VARIANT(force_gradh_av##MS##SFX, 1, 1, 0, W, M)                                     \
   ATTR FORCE_VARIANT(force_gradh##MS##SFX, 1, 0, 0, W, M)                                        \
@@ -322,7 +323,7 @@ static inline __attribute__((always_inline)) int force_one(const fdata *fd, cons
   ATTR FORCE_VARIANT(force_avg##MS##SFX, 0, 0, 0, W, M)
 #define FORCE_VARIANTS(SFX, ATTR, W)                                                             \
   FORCE_VARIANTS6(SFX, ATTR, W, 0, )                                                           \
-  FORCE_VARIANTS6(SFX, ATTR, W, 1, _mu)                                                        \
+  FORCE_VARIANTS6(SFX, ATTR, W, 1, _prod)                                                      \
   /* an evolved weight without grad-h also needs div v with grad W(h_i) alone */             \
   ATTR FORCE_VARIANT(force_avg_av_zdiv##SFX, 0, 1, 1, W, 0)                                      \
   ATTR FORCE_VARIANT(force_avg_zdiv##SFX, 0, 0, 1, W, 0)
@@ -402,17 +403,20 @@ int disph_forces_run(disph_ctx *ctx) {
   if (avsw) fd.alpha = 1.0; /* alpha_i enters through F' = alpha_i F_i */
   const int av = fd.alpha > 0;
   const int gradhn = gradh && disph_ctx_ipar(ctx, DISPH_PARAM_H_WEIGHT) == DISPH_H_WEIGHT_NUMBER;
-  /* B and D formed in the pair loop (coeffs_mu) where f is what the loop
-   * assumes: held with grad-h's f (GRADH 1), absent (1) otherwise */
-  const int mu = sch->coeffs_mu && !sch->needs_vrate && (gradh && !gradhn ? ctx->f != NULL : ctx->f == NULL);
-  /* the coefficient buffer: B, D (unless mu), and alpha F (a viscosity
+  /* B and D formed in the pair loop (the scheme's pair_product) where f is
+   * what the loop assumes: held with grad-h's f (GRADH 1), absent (1)
+   * otherwise */
+  const int prod = sch->pair_product && !sch->needs_vrate &&
+                   (gradh && !gradhn ? ctx->f != NULL : ctx->f == NULL);
+  /* the coefficient buffer: B, D (unless prod), and alpha F (a viscosity
    * switch) only when used: what the pair terms read of a neighbour beyond
    * the particle arrays (A, C, C / B of the particle itself, (2h)^2, 1/(2h)
    * and the gradient norm are computed again where needed) */
-  const size_t nbuf = (mu ? 0 : 2) + (avsw ? 1 : 0);
+  const size_t nbuf = (prod ? 0 : 2) + (avsw ? 1 : 0);
   const int ew = sch->end_forces != NULL; /* the scheme reads the hydrodynamic du/dt */
   /* in the context's pass buffer (kept between passes): the coefficients,
-   * then the hydrodynamic du/dt; none at all for disph without a switch */
+   * then the hydrodynamic du/dt; none at all for a pair_product scheme
+   * (disph) without a switch */
   const size_t nb = nbuf + (ew ? 1 : 0);
   double *buf = nb ? disph_ws_take(ctx, DISPH_WS_PASS, nb * n * sizeof(double)) : NULL;
   if (nb && !buf) return disph_ctx_seterr(ctx, DISPH_ERR_NOMEM, "out of memory in the force pass");
@@ -425,20 +429,21 @@ int disph_forces_run(disph_ctx *ctx) {
   ctx->have_forces = 0;
   fout o;
   o.acc = ctx->acc, o.dudt = ctx->dudt, o.vsig = ctx->vsig, o.duh = duh;
-  double *B = mu ? NULL : buf, *D = mu ? NULL : buf + n;
+  double *B = prod ? NULL : buf, *D = prod ? NULL : buf + n;
   fd.pos = ctx->pos, fd.vel = ctx->vel, fd.h = ctx->h;
   fd.B = B, fd.D = D, fd.G = ctx->G;
-  fd.u = ctx->u, fd.S = ctx->S, fd.f = ctx->f;
+  fd.pa = fd.pb = NULL, fd.f = ctx->f;
+  if (prod) sch->pair_product(ctx, &fd.pa, &fd.pb);
   fd.ctx = ctx, fd.coeffs = sch->force_coeffs;
   fd.cs = ctx->cs, fd.rho = ctx->rho, fd.F = ctx->balsara, fd.mass = ctx->mass;
   double *Fa = avsw ? buf + (nbuf - 1) * n : NULL; /* alpha_i F_i with a switch */
   if (Fa) fd.F = Fa;
   const int nt = DISPH_PAR_THREADS(ctx, n);
   (void)nt; /* unused without OpenMP */
-  if (!mu || Fa) {
+  if (!prod || Fa) {
 #pragma omp parallel for num_threads(nt) schedule(static)
     for (size_t k = 0; k < n; k++) {
-      if (!mu) {
+      if (!prod) {
         disph_coeffs cf;
         sch->force_coeffs(ctx, k, &cf);
         B[k] = cf.B, D[k] = cf.D;
@@ -452,7 +457,7 @@ int disph_forces_run(disph_ctx *ctx) {
    : gradh ? (av ? force_gradh_av##MS##SFX : force_gradh##MS##SFX)                            \
            : (av ? force_avg_av##MS##SFX : force_avg##MS##SFX))
 #define FORCE_PICK(SFX)                                                                       \
-  (mu ? FORCE_PICK6(_mu, SFX)                                                                 \
+  (prod ? FORCE_PICK6(_prod, SFX)                                                             \
    : !gradh && vr ? (av ? force_avg_av_zdiv##SFX : force_avg_zdiv##SFX) : FORCE_PICK6(, SFX))
 #ifdef DISPH_WIDE_FORCES
   P.fn = disph_scan_get_level() >= 1 ? FORCE_PICK(_avx2) : FORCE_PICK();

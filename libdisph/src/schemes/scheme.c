@@ -6,20 +6,21 @@
  * disph_coeffs in disph_internal.h). */
 #include "core/disph_internal.h"
 
-/* every row's id in [0, DISPH_NSCHEME); the switch below refuses a repeated
- * one, so the ids are exactly 0 .. DISPH_NSCHEME - 1 */
-#define ROW_IN_RANGE(id, def) DISPH_STATIC_ASSERT((int)(id) >= 0 && (int)(id) < (int)DISPH_NSCHEME, def##_id);
+/* every row's id in [0, DISPH_NSCHEME) and, as the rows are DISPH_NSCHEME,
+ * none twice (a repeated index of the table below warns, -Woverride-init in
+ * -Wextra, and leaves a hole: test_schemes checks that every id below
+ * DISPH_NSCHEME has a formulation), so the ids are 0 .. DISPH_NSCHEME - 1 */
+#define ROW_IN_RANGE(id, def) \
+  DISPH_STATIC_ASSERT((int)(id) >= 0 && (int)(id) < (int)DISPH_NSCHEME, def##_id);
 DISPH_SCHEMES(ROW_IN_RANGE)
 #undef ROW_IN_RANGE
 
+#define ROW_ENTRY(id, def) [id] = &def,
+static const disph_scheme_def *const TABLE[DISPH_NSCHEME] = {DISPH_SCHEMES(ROW_ENTRY)};
+#undef ROW_ENTRY
+
 const disph_scheme_def *disph_scheme_get(int scheme) {
-  switch (scheme) {
-#define ROW_CASE(id, def) \
-  case id: return &def;
-    DISPH_SCHEMES(ROW_CASE)
-#undef ROW_CASE
-  default: return 0;
-  }
+  return scheme >= 0 && scheme < (int)DISPH_NSCHEME ? TABLE[scheme] : 0;
 }
 
 DISPH_API int disph_scheme_ghost_fields(int scheme, int pass, int *fields, int max) {
@@ -39,4 +40,15 @@ DISPH_API int disph_scheme_ghost_fields(int scheme, int pass, int *fields, int m
 int disph_scheme_restarts_weight(int from, int to) {
   const disph_scheme_def *a = disph_scheme_get(from), *b = disph_scheme_get(to);
   return (a && a->preset_of) || (b && b->preset_of);
+}
+
+/* An absent P (disph_P): the derived pressure of the current formulation.
+ * P is held for every formulation that takes an EOS once a compute call has
+ * run with it (disph_fields_ensure); between a switch to one and that call
+ * the absent P is still the one the last formulation without an EOS
+ * derived: that of the first row that derives one (only disph does). */
+double disph_scheme_pressure(const disph_ctx *ctx, size_t k) {
+  const disph_scheme_def *s = disph_scheme_get(disph_ctx_ipar(ctx, DISPH_PARAM_SCHEME));
+  for (int i = 0; !(s && s->pressure) && i < (int)DISPH_NSCHEME; i++) s = TABLE[i];
+  return s && s->pressure ? s->pressure(ctx, k) : 0.0; /* (none: P's fill) */
 }

@@ -18,9 +18,14 @@ static void disph_weights(const disph_ctx *ctx, double *w) {
   for (size_t k = 0; k < ctx->n; k++) w[k] = ctx->mass[k] * ctx->u[k];
 }
 
+/* P = (gamma - 1) q: not held (fields.h EOSP) but derived where read */
+static double disph_pressure(const disph_ctx *ctx, size_t k) {
+  return (ctx->param[DISPH_PARAM_GAMMA] - 1.0) * ctx->S[k];
+}
+
 static void disph_finalise_density(disph_ctx *ctx, size_t k) {
   const double g = ctx->param[DISPH_PARAM_GAMMA];
-  if (ctx->P) ctx->P[k] = (g - 1.0) * ctx->S[k]; /* absent: read as this (disph_P) */
+  if (ctx->P) ctx->P[k] = disph_pressure(ctx, k); /* held once written (set_field, ghosts) */
   ctx->rho[k] = ctx->S[k] / ctx->u[k];
   ctx->cs[k] = sqrt(g * (g - 1.0) * ctx->u[k]);
 }
@@ -32,7 +37,14 @@ static void disph_force_coeffs(const disph_ctx *ctx, size_t k, disph_coeffs *c) 
   c->A = gm1u * f / ctx->S[k];
   c->B = U;
   c->C = gm1u;
-  c->D = U * f / ctx->S[k]; /* coeffs_mu: the pair loop forms B and D so (forces.c) */
+  c->D = U * f / ctx->S[k]; /* the pair loop forms B and D so: disph_pair_product */
+}
+
+/* B = m u and D = B f / q formed by the pair loop from u and S (forces.c):
+ * force_coeffs' operations (f = 1 where absent, and U * 1.0 = U) */
+static void disph_pair_product(const disph_ctx *ctx, const double **a, const double **b) {
+  *a = ctx->u;
+  *b = ctx->S;
 }
 
 static double disph_q_per_S(const disph_ctx *ctx, size_t k) {
@@ -52,8 +64,9 @@ const disph_scheme_def disph_scheme_disph = {
     .weights = disph_weights,
     .finalise_density = disph_finalise_density,
     .force_coeffs = disph_force_coeffs,
-    .coeffs_mu = 1,
+    .pair_product = disph_pair_product,
     .q_per_S = disph_q_per_S,
+    .pressure = disph_pressure,
     .ghost_density_fields = disph_ghost_density,
     .ghost_force_fields = disph_ghost_force,
 };

@@ -133,7 +133,11 @@ enum disph_scheme {
                               evolved (DISPH_PARAM_ZETA, DISPH_FIELD_Z)  Since 0.2 */
   DISPH_SCHEME_DISPH_EOS = 3 /* DISPH for any EOS (Hosono, Saitoh & Makino 2013):
                               y = sum Y W, Y = (P + P_REF) dV evolved in DISPH_FIELD_Z,
-                              rho = m y / Y, P = P_EOS(rho, u)  Since 0.3        */
+                              rho = m y / Y, P = P_EOS(rho, u).  A preset, not a
+                              formulation of its own: GDISPH with zeta fixed at 1,
+                              bit for bit GDISPH at DISPH_PARAM_ZETA = 1 (which it
+                              ignores); a switch to or from it restarts Z
+                              (DISPH_SCHEME_INFO_PRESET_OF)  Since 0.3           */
 };
 
 /* ---- Kernels (DISPH_PARAM_KERNEL); support radius 2h for each ---------- */
@@ -723,6 +727,64 @@ DISPH_API int disph_ghost_record_offset(const disph_ctx *ctx, int pass, int fiel
  *  default).  Kept by disph_set_particles and disph_checkpoint_load.
  *  Since 0.3 */
 DISPH_API int disph_ctx_set_exchange(disph_ctx *ctx, disph_exchange_fn fn, void *user);
+
+/* ---- Formulation information  Since 0.4 -------------------------------- */
+/* What each formulation (enum disph_scheme) is and needs, for callers that  */
+/* choose behaviour by formulation (bindings, drivers, snapshot writers)     */
+/* without testing its name.  The ids are 0 .. disph_scheme_count() - 1.    */
+/* disph_scheme_flags() bits (values pinned, append-only):                  */
+enum disph_scheme_flag {
+  DISPH_SCHEME_FLAG_TAKES_EOS = 1,       /* P and c_s from each particle's material
+                                            (disph_ctx_set_material): any EOS      */
+  DISPH_SCHEME_FLAG_IDEAL_GAS_ONLY = 2,  /* every material must be the ideal gas of
+                                            DISPH_PARAM_GAMMA (the density pass
+                                            refuses others: DISPH_ERR_UNSUPPORTED) */
+  DISPH_SCHEME_FLAG_EVOLVED_WEIGHT = 4,  /* a volume weight in DISPH_FIELD_Z that
+                                            disph_step evolves (a state field: ghosts,
+                                            checkpoints and restarts carry it)     */
+  DISPH_SCHEME_FLAG_EOS_DERIVATIVES = 8, /* asks the EOS for dP/drho and dP/du (a
+                                            callback gets them non-NULL)           */
+  DISPH_SCHEME_FLAG_USES_ZETA = 16,      /* reads DISPH_PARAM_ZETA                */
+  DISPH_SCHEME_FLAG_USES_P_REF = 32      /* reads DISPH_PARAM_P_REF (P + P_REF must
+                                            stay > 0)                              */
+};
+/* What disph_scheme_query() answers (values pinned, append-only):           */
+enum disph_scheme_info {
+  DISPH_SCHEME_INFO_ZETA = 1,         /* the exponent zeta of (P + P_REF)^zeta dV that
+                                         the formulation fixes: 1 for DISPH and
+                                         DISPH_EOS; -1 where it fixes none (GDISPH,
+                                         which reads DISPH_PARAM_ZETA, and SSPH,
+                                         which has no pressure-weighted volume)   */
+  DISPH_SCHEME_INFO_PRESET_OF = 2,    /* the formulation this one is a parameter
+                                         preset of (DISPH_EOS: GDISPH), -1 for a
+                                         formulation of its own                   */
+  DISPH_SCHEME_INFO_PRESET_PARAM = 3, /* the parameter (enum disph_param) a preset
+                                         fixes (DISPH_EOS: DISPH_PARAM_ZETA), -1
+                                         for a formulation of its own             */
+  DISPH_SCHEME_INFO_PRESET_VALUE = 4  /* the value it fixes it at (DISPH_EOS: 1), 0
+                                         for a formulation of its own             */
+};
+/** disph_scheme_count() : the number of formulations of the library loaded;
+ *  their ids (enum disph_scheme) are 0 .. count - 1.  Since 0.4 */
+DISPH_API int disph_scheme_count(void);
+/** disph_scheme_flags() : the enum disph_scheme_flag bits of formulation
+ *  `scheme`, or -1 for an unknown id.  Since 0.4 */
+DISPH_API int disph_scheme_flags(int scheme);
+/** disph_scheme_query() : item `what` (enum disph_scheme_info) of
+ *  formulation `scheme` into *value.  DISPH_ERR_PARAM for an unknown scheme
+ *  or item, DISPH_ERR_INVALID_ARG for value NULL (*value then untouched).
+ *  Since 0.4 */
+DISPH_API int disph_scheme_query(int scheme, int what, double *value);
+/** disph_scheme_evolved_fields() : the fields disph_step integrates in time
+ *  for formulation `scheme` (POS, VEL, U, and Z where it evolves a weight;
+ *  ALPHA too, for every formulation, with a viscosity switch).  Up to max
+ *  ids go to fields (may be NULL); returns their number, or -1 for an
+ *  unknown scheme.  Since 0.4 */
+DISPH_API int disph_scheme_evolved_fields(int scheme, int *fields, int max);
+/** disph_scheme_description() : one line naming formulation `scheme` and
+ *  its reference ("Density-independent SPH (Saitoh & Makino 2013)"), static
+ *  storage; NULL for an unknown id.  Since 0.4 */
+DISPH_API const char *disph_scheme_description(int scheme);
 
 /* DISPH_CDEF_END */
 

@@ -115,7 +115,7 @@ static void test_static(void) {
   CHECK(disph_scheme_name(DISPH_SCHEME_DISPH_EOS) &&
             !strcmp(disph_scheme_name(DISPH_SCHEME_DISPH_EOS), "disph_eos"),
         "scheme 3 name");
-  CHECK(disph_scheme_name(DISPH_SCHEME_DISPH_EOS + 1) == NULL && disph_scheme_name(-1) == NULL,
+  CHECK(disph_scheme_name(disph_scheme_count()) == NULL && disph_scheme_name(-1) == NULL,
         "unknown scheme name");
   CHECK(disph_kernel_name(2) && !strcmp(disph_kernel_name(2), "wendland_c4"), "kernel 2 name");
   for (int k = 0; k < 4; k++) {
@@ -233,8 +233,8 @@ static void test_params(void) {
   disph_ctx_get_param(ctx, DISPH_PARAM_DIM, &dim);
   CHECK(dim == 2, "dim %g after rejected sets, want 2", dim);
   CHECK(disph_ctx_set_param(ctx, DISPH_PARAM_KERNEL, 4) == DISPH_ERR_PARAM, "kernel 4 accepted");
-  CHECK(disph_ctx_set_param(ctx, DISPH_PARAM_SCHEME, DISPH_SCHEME_DISPH_EOS + 1) == DISPH_ERR_PARAM,
-        "scheme 4 accepted");
+  CHECK(disph_ctx_set_param(ctx, DISPH_PARAM_SCHEME, disph_scheme_count()) == DISPH_ERR_PARAM,
+        "scheme %d (disph_scheme_count()) accepted", disph_scheme_count());
   CHECK(disph_ctx_set_param(ctx, DISPH_PARAM_ZETA, 0) == DISPH_ERR_PARAM, "zeta 0 accepted");
   CHECK(disph_ctx_set_param(ctx, DISPH_PARAM_ZETA, 1.5) == DISPH_ERR_PARAM, "zeta 1.5 accepted");
   CHECK(disph_ctx_set_param(ctx, DISPH_PARAM_H_TOL, 0) == DISPH_ERR_PARAM, "h_tol 0 accepted");

@@ -413,12 +413,12 @@ static void test_errors(void) {
 
 /* ---- 6. ghost field lists ------------------------------------------------- */
 static void test_ghost_fields(void) {
-  for (int sc = 0; sc <= DISPH_SCHEME_DISPH_EOS; sc++) {
+  for (int sc = 0; sc < disph_scheme_count(); sc++) {
     int f[32];
     const int nd = disph_scheme_ghost_fields(sc, 0, f, 32);
     int has_pos = 0, has_z = 0;
     for (int i = 0; i < nd; i++) has_pos |= f[i] == DISPH_FIELD_POS, has_z |= f[i] == DISPH_FIELD_Z;
-    const int weighted = sc == DISPH_SCHEME_GDISPH || sc == DISPH_SCHEME_DISPH_EOS;
+    const int weighted = (disph_scheme_flags(sc) & DISPH_SCHEME_FLAG_EVOLVED_WEIGHT) != 0;
     CHECK(nd >= 5 && has_pos && has_z == weighted, "%s density ghost fields: %d, z %d",
           disph_scheme_name(sc), nd, has_z);
     const int nf = disph_scheme_ghost_fields(sc, 1, NULL, 0);

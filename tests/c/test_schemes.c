@@ -11,6 +11,15 @@
  *    bit for every particle, with and without grad-h, for both h weights,
  *    in 2D and 3D; the force pass gives the same bits through it and through
  *    the buffer of force_coeffs' values (DISPH with a held grad-h factor).
+ * 3. The formulation queries (disph_scheme_count, _flags, _query,
+ *    _evolved_fields, _description): the values of the four formulations;
+ *    unknown ids and items refused; and for every formulation the library
+ *    has, what the answers say checked against what it does: a stiffened gas
+ *    runs (TAKES_EOS) or is refused (IDEAL_GAS_ONLY), a callback EOS is asked
+ *    for derivatives (EOS_DERIVATIVES), ZETA and P_REF change the results
+ *    (USES_ZETA, USES_P_REF) or leave their bits, Z is evolved and a ghost
+ *    needs it (EVOLVED_WEIGHT), a preset runs as its base with the parameter
+ *    it fixes, and a formulation without an EOS derives its pressure.
  */
 #include <math.h>
 #include <stdint.h>
@@ -262,8 +271,180 @@ static void test_pair_product(void) {
   scene_free(&sc[2]), scene_free(&sc[3]);
 }
 
+/* ---- 3. the formulation queries ------------------------------------------ */
+static int has(const int *f, int n, int field) {
+  for (int i = 0; i < n; i++)
+    if (f[i] == field) return 1;
+  return 0;
+}
+
+static void test_query_values(void) {
+  const int N = disph_scheme_count();
+  CHECK(N >= DISPH_SCHEME_DISPH_EOS + 1, "disph_scheme_count() = %d", N);
+  for (int s = 0; s < N; s++) {
+    const char *d = disph_scheme_description(s);
+    CHECK(disph_scheme_name(s) && d && strlen(d) > 10, "formulation %d: name or description", s);
+    CHECK(disph_scheme_get(s) != NULL, "formulation %d is not in the table", s);
+  }
+  double v = 42;
+  CHECK(!disph_scheme_name(N) && !disph_scheme_name(-1) && !disph_scheme_description(N) &&
+            disph_scheme_flags(N) == -1 && disph_scheme_flags(-1) == -1 &&
+            disph_scheme_evolved_fields(N, NULL, 0) == -1 &&
+            disph_scheme_query(N, DISPH_SCHEME_INFO_ZETA, &v) == DISPH_ERR_PARAM &&
+            disph_scheme_query(-1, DISPH_SCHEME_INFO_ZETA, &v) == DISPH_ERR_PARAM && v == 42,
+        "an unknown formulation id is refused");
+  CHECK(disph_scheme_query(0, 0, &v) == DISPH_ERR_PARAM &&
+            disph_scheme_query(0, DISPH_SCHEME_INFO_PRESET_VALUE + 1, &v) == DISPH_ERR_PARAM &&
+            disph_scheme_query(0, DISPH_SCHEME_INFO_ZETA, NULL) == DISPH_ERR_INVALID_ARG && v == 42,
+        "an unknown item or a NULL value is refused, *value untouched");
+  /* the four formulations of 0.3 */
+  const int T = DISPH_SCHEME_FLAG_TAKES_EOS, I = DISPH_SCHEME_FLAG_IDEAL_GAS_ONLY,
+            W = DISPH_SCHEME_FLAG_EVOLVED_WEIGHT, E = DISPH_SCHEME_FLAG_EOS_DERIVATIVES,
+            Zf = DISPH_SCHEME_FLAG_USES_ZETA, R = DISPH_SCHEME_FLAG_USES_P_REF;
+  static const struct {
+    int scheme, flags;
+    double zeta, preset_of, preset_param, preset_value;
+    int nevolved;
+  } want[] = {
+      {DISPH_SCHEME_SSPH, 1, -1, -1, -1, 0, 3},
+      {DISPH_SCHEME_DISPH, 2, 1, -1, -1, 0, 3},
+      {DISPH_SCHEME_GDISPH, 1 | 4 | 8 | 16 | 32, -1, -1, -1, 0, 4},
+      {DISPH_SCHEME_DISPH_EOS, 1 | 4 | 8 | 32, 1, DISPH_SCHEME_GDISPH, DISPH_PARAM_ZETA, 1, 4},
+  };
+  CHECK(T == 1 && I == 2 && W == 4 && E == 8 && Zf == 16 && R == 32, "flag values pinned");
+  CHECK(DISPH_SCHEME_INFO_ZETA == 1 && DISPH_SCHEME_INFO_PRESET_OF == 2 &&
+            DISPH_SCHEME_INFO_PRESET_PARAM == 3 && DISPH_SCHEME_INFO_PRESET_VALUE == 4,
+        "item values pinned");
+  for (size_t i = 0; i < sizeof want / sizeof want[0]; i++) {
+    const int s = want[i].scheme;
+    const char *nm = disph_scheme_name(s);
+    double z = 0, po = 0, pp = 0, pv = 0;
+    CHECK(disph_scheme_query(s, DISPH_SCHEME_INFO_ZETA, &z) == DISPH_OK &&
+              disph_scheme_query(s, DISPH_SCHEME_INFO_PRESET_OF, &po) == DISPH_OK &&
+              disph_scheme_query(s, DISPH_SCHEME_INFO_PRESET_PARAM, &pp) == DISPH_OK &&
+              disph_scheme_query(s, DISPH_SCHEME_INFO_PRESET_VALUE, &pv) == DISPH_OK,
+          "%s: queries", nm);
+    CHECK(disph_scheme_flags(s) == want[i].flags, "%s: flags %d, want %d", nm,
+          disph_scheme_flags(s), want[i].flags);
+    CHECK(z == want[i].zeta && po == want[i].preset_of && pp == want[i].preset_param &&
+              pv == want[i].preset_value,
+          "%s: zeta %g, preset of %g, param %g = %g", nm, z, po, pp, pv);
+    int f[8];
+    const int ne = disph_scheme_evolved_fields(s, f, 8);
+    CHECK(ne == want[i].nevolved && f[0] == DISPH_FIELD_POS && f[1] == DISPH_FIELD_VEL &&
+              f[2] == DISPH_FIELD_U && (ne == 3 || f[3] == DISPH_FIELD_Z),
+          "%s: %d evolved fields", nm, ne);
+    CHECK(disph_scheme_evolved_fields(s, NULL, 0) == ne && disph_scheme_evolved_fields(s, f, 1) == ne,
+          "%s: evolved fields counted without room", nm);
+  }
+}
+
+/* a callback EOS (the ideal gas of gamma 1.4) that notes whether it was asked
+ * for the derivatives */
+static int cb_asked;
+static int cb_eos(void *user, size_t n, const double *rho, const double *u, double *P,
+                  double *cs, double *dP_drho, double *dP_du) {
+  (void)user;
+  if (dP_drho && dP_du) cb_asked = 1;
+  for (size_t i = 0; i < n; i++) {
+    P[i] = 0.4 * rho[i] * u[i], cs[i] = sqrt(1.4 * 0.4 * u[i]);
+    if (dP_drho) dP_drho[i] = 0.4 * u[i];
+    if (dP_du) dP_du[i] = 0.4 * rho[i];
+  }
+  return 0;
+}
+
+/* two contexts differing in parameter `param` (a, b) after two steps: the
+ * same state? */
+static int param_matters(const scene *sc, int s, int param, double a, double b) {
+  const config c = {2, 1, DISPH_H_WEIGHT_NUMBER, EOS_IDEAL, DISPH_AV_SWITCH_NONE,
+                    DISPH_TIMESTEPS_GLOBAL, 0};
+  disph_ctx *x = make(&c, sc, s, 0), *y = make(&c, sc, s, 0);
+  CHECK(disph_ctx_set_param(x, param, a) == DISPH_OK && disph_ctx_set_param(y, param, b) == DISPH_OK,
+        "set %s", disph_param_name(param));
+  char why[256];
+  const int same = same_run(x, y, sc->n, 2, why, sizeof why);
+  disph_ctx_free(x), disph_ctx_free(y);
+  return !same;
+}
+
+static void test_query_behaviour(void) {
+  scene sc;
+  scene_make(&sc, 2);
+  const int N = disph_scheme_count();
+  for (int s = 0; s < N; s++) {
+    const char *nm = disph_scheme_name(s);
+    const int fl = disph_scheme_flags(s);
+    const disph_scheme_def *def = disph_scheme_get(s);
+    /* an EOS of another material: run or refused */
+    config c = {2, 1, DISPH_H_WEIGHT_NUMBER, EOS_STIFFENED, DISPH_AV_SWITCH_NONE,
+                DISPH_TIMESTEPS_GLOBAL, 0};
+    disph_ctx *x = make(&c, &sc, s, 0);
+    const int rc = disph_compute_density(x);
+    if (fl & DISPH_SCHEME_FLAG_IDEAL_GAS_ONLY)
+      CHECK(rc == DISPH_ERR_UNSUPPORTED, "%s: a stiffened gas gives %d", nm, rc);
+    if (fl & DISPH_SCHEME_FLAG_TAKES_EOS)
+      CHECK(rc == DISPH_OK, "%s: a stiffened gas: %s", nm, disph_ctx_last_error(x));
+    CHECK(!(fl & DISPH_SCHEME_FLAG_TAKES_EOS) != !(fl & DISPH_SCHEME_FLAG_IDEAL_GAS_ONLY),
+          "%s: takes an EOS or only the ideal gas", nm);
+    disph_ctx_free(x);
+    /* a callback EOS: asked for the derivatives? */
+    c.eos = EOS_IDEAL;
+    x = make(&c, &sc, s, 0);
+    CHECK(disph_ctx_set_material_callback(x, 0, cb_eos, NULL) == DISPH_OK, "callback");
+    cb_asked = 0;
+    const int rcb = disph_compute_density(x);
+    if (fl & DISPH_SCHEME_FLAG_TAKES_EOS)
+      CHECK(rcb == DISPH_OK && cb_asked == !!(fl & DISPH_SCHEME_FLAG_EOS_DERIVATIVES),
+            "%s: callback rc %d, asked for derivatives %d", nm, rcb, cb_asked);
+    disph_ctx_free(x);
+    /* the parameters it reads */
+    const int mz = param_matters(&sc, s, DISPH_PARAM_ZETA, 0.3, 0.6);
+    const int mp = param_matters(&sc, s, DISPH_PARAM_P_REF, 0, 0.5);
+    CHECK(mz == !!(fl & DISPH_SCHEME_FLAG_USES_ZETA), "%s: ZETA changes the results: %d, flag %d",
+          nm, mz, !!(fl & DISPH_SCHEME_FLAG_USES_ZETA));
+    CHECK(mp == !!(fl & DISPH_SCHEME_FLAG_USES_P_REF), "%s: P_REF changes the results: %d, flag %d",
+          nm, mp, !!(fl & DISPH_SCHEME_FLAG_USES_P_REF));
+    /* the evolved weight: evolved, and needed by a ghost */
+    int ev[16], gd[32];
+    const int ne = disph_scheme_evolved_fields(s, ev, 16), ng = disph_scheme_ghost_fields(s, 0, gd, 32);
+    const int w = !!(fl & DISPH_SCHEME_FLAG_EVOLVED_WEIGHT);
+    CHECK(has(ev, ne, DISPH_FIELD_Z) == w && has(gd, ng, DISPH_FIELD_Z) == w &&
+              (def->kick_weight != NULL) == w,
+          "%s: Z evolved %d, a ghost's %d, flag %d", nm, has(ev, ne, DISPH_FIELD_Z),
+          has(gd, ng, DISPH_FIELD_Z), w);
+    for (int i = 0; i < ne; i++)
+      CHECK(has(gd, ng, ev[i]), "%s: a ghost lacks the evolved %s", nm, disph_field_name(ev[i]));
+    /* a formulation without an EOS derives its pressure */
+    CHECK((def->pressure != NULL) == !(fl & DISPH_SCHEME_FLAG_TAKES_EOS),
+          "%s: pressure hook", nm);
+    /* a preset runs as its base with the parameter it fixes */
+    double po = -1, pp = -1, pv = 0, z = 0;
+    disph_scheme_query(s, DISPH_SCHEME_INFO_PRESET_OF, &po);
+    disph_scheme_query(s, DISPH_SCHEME_INFO_PRESET_PARAM, &pp);
+    disph_scheme_query(s, DISPH_SCHEME_INFO_PRESET_VALUE, &pv);
+    disph_scheme_query(s, DISPH_SCHEME_INFO_ZETA, &z);
+    CHECK((po >= 0) == (def->preset_of != NULL) && (po < 0 || (pp > 0 && po != s)),
+          "%s: preset of %g, parameter %g", nm, po, pp);
+    if (pp == DISPH_PARAM_ZETA) CHECK(z == pv, "%s: fixes zeta = %g, says zeta %g", nm, pv, z);
+    if (po >= 0) {
+      const config c2 = {2, 1, DISPH_H_WEIGHT_NUMBER, EOS_IDEAL, DISPH_AV_SWITCH_CULLEN,
+                         DISPH_TIMESTEPS_INDIVIDUAL, 0};
+      disph_ctx *p = make(&c2, &sc, s, 0), *b = make(&c2, &sc, (int)po, 0);
+      CHECK(disph_ctx_set_param(b, (int)pp, pv) == DISPH_OK, "set the preset's parameter");
+      char why[256] = "";
+      CHECK(same_run(p, b, sc.n, 3, why, sizeof why), "%s and %s at %s = %g differ: %s", nm,
+            disph_scheme_name((int)po), disph_param_name((int)pp), pv, why);
+      disph_ctx_free(p), disph_ctx_free(b);
+    }
+  }
+  scene_free(&sc);
+}
+
 int main(void) {
   test_preset();
   test_pair_product();
+  test_query_values();
+  test_query_behaviour();
   return TEST_SUMMARY("test_schemes");
 }

@@ -62,10 +62,13 @@ typedef struct config {
 static config cfgs[MAXCFG];
 static int ncfg = 0;
 
-static const char *SCHEME[] = {"ssph", "disph", "gdisph", "disph_eos"};
 static const char *KERNEL[] = {"cubic", "wc2", "wc4", "wc6"};
 
 static config *add(int dim, int scheme, int gradh, int hweight, int kernel) {
+  if (ncfg == MAXCFG) {
+    fprintf(stderr, "fingerprint: more than MAXCFG = %d configurations\n", MAXCFG);
+    exit(2);
+  }
   config *c = &cfgs[ncfg++];
   memset(c, 0, sizeof *c);
   c->dim = dim, c->scheme = scheme, c->gradh = gradh, c->hweight = hweight, c->kernel = kernel;
@@ -75,24 +78,27 @@ static config *add(int dim, int scheme, int gradh, int hweight, int kernel) {
 
 static void name_config(config *c) {
   snprintf(c->name, sizeof c->name, "d%d_%s_gh%d_hw%d_%s_b%d_sw%d_ts%d%s_eos%d_act%d_w%d_g%d_p%d_r%d_z%g",
-           c->dim, SCHEME[c->scheme], c->gradh, c->hweight, KERNEL[c->kernel], c->balsara,
+           c->dim, disph_scheme_name(c->scheme), c->gradh, c->hweight, KERNEL[c->kernel], c->balsara,
            c->avswitch, c->timesteps, c->limiter ? "l" : "", c->eos, c->active, c->walls,
            c->extacc, c->periodic, c->restart, c->zeta);
 }
 
+/* every formulation the library has (disph_scheme_count), each by its
+ * name; what it takes from its flags (disph_scheme_flags) */
 static void build_configs(void) {
+  const int NS = disph_scheme_count();
   /* every formulation x grad-h x h weight x dimension */
   for (int d = 1; d <= 3; d++)
-    for (int s = 0; s < 4; s++)
+    for (int s = 0; s < NS; s++)
       for (int g = 0; g < 2; g++)
         for (int w = 0; w < 2; w++) add(d, s, g, w, DISPH_KERNEL_CUBIC);
   /* the Wendland kernels */
   for (int d = 2; d <= 3; d++)
-    for (int s = 0; s < 4; s++)
+    for (int s = 0; s < NS; s++)
       for (int k = 1; k < 4; k++) add(d, s, 1, 1, k);
   /* Balsara, Morris, Cullen (and Cullen with Balsara) */
   for (int d = 1; d <= 3; d++)
-    for (int s = 0; s < 4; s++) {
+    for (int s = 0; s < NS; s++) {
       if (d > 1) add(d, s, 1, 1, 0)->balsara = 1;
       add(d, s, 1, 1, 0)->avswitch = DISPH_AV_SWITCH_MORRIS;
       add(d, s, 1, 1, 0)->avswitch = DISPH_AV_SWITCH_CULLEN;
@@ -103,7 +109,7 @@ static void build_configs(void) {
     }
   /* individual time steps, with and without the limiter, with a switch */
   for (int d = 1; d <= 3; d++)
-    for (int s = 0; s < 4; s++) {
+    for (int s = 0; s < NS; s++) {
       config *c = add(d, s, 1, 1, 0);
       c->timesteps = 1, c->limiter = 1, c->steps = 2;
       c = add(d, s, 1, 1, 0);
@@ -113,33 +119,35 @@ static void build_configs(void) {
     }
   /* active subsets (explicit passes) */
   for (int d = 2; d <= 3; d++)
-    for (int s = 0; s < 4; s++)
+    for (int s = 0; s < NS; s++)
       for (int g = 0; g < 2; g++) add(d, s, g, 1, 0)->active = ACT_HALF;
   /* equations of state and materials (DISPH takes only the ideal gas) */
   for (int d = 2; d <= 3; d++)
-    for (int s = 0; s < 4; s++) {
-      if (s == DISPH_SCHEME_DISPH) continue;
+    for (int s = 0; s < NS; s++) {
+      if (disph_scheme_flags(s) & DISPH_SCHEME_FLAG_IDEAL_GAS_ONLY) continue;
       add(d, s, 1, 1, 0)->eos = EOS_STIFFENED;
       add(d, s, 1, 1, 0)->eos = EOS_MIXED;
       add(d, s, 0, 1, 0)->eos = EOS_CALLBACK;
       config *c = add(d, s, 1, 1, 0);
       c->eos = EOS_TILLOTSON, c->periodic = 0;
     }
-  /* GDISPH at other zeta */
-  for (int d = 2; d <= 3; d++) {
-    add(d, DISPH_SCHEME_GDISPH, 1, 1, 0)->zeta = 0.5;
-    add(d, DISPH_SCHEME_GDISPH, 1, 1, 0)->zeta = 1.0;
-  }
+  /* GDISPH (a formulation that reads DISPH_PARAM_ZETA) at other zeta */
+  for (int d = 2; d <= 3; d++)
+    for (int s = 0; s < NS; s++) {
+      if (!(disph_scheme_flags(s) & DISPH_SCHEME_FLAG_USES_ZETA)) continue;
+      add(d, s, 1, 1, 0)->zeta = 0.5;
+      add(d, s, 1, 1, 0)->zeta = 1.0;
+    }
   /* walls, an external field, open boundaries */
   for (int d = 2; d <= 3; d++)
-    for (int s = 0; s < 4; s++) {
+    for (int s = 0; s < NS; s++) {
       config *c = add(d, s, 1, 1, 0);
       c->walls = 1, c->extacc = 1, c->periodic = 0;
       c = add(d, s, 1, 1, 0);
       c->walls = 1, c->extacc = 1, c->timesteps = 1, c->limiter = 1, c->steps = 2;
     }
   /* a checkpoint restart in the middle of the run */
-  for (int s = 0; s < 4; s++) {
+  for (int s = 0; s < NS; s++) {
     add(3, s, 1, 1, 0)->restart = 1;
     config *c = add(2, s, 1, 1, 0);
     c->restart = 1, c->timesteps = 1, c->limiter = 1, c->avswitch = DISPH_AV_SWITCH_CULLEN;
@@ -236,7 +244,7 @@ static int setup(disph_ctx *ctx, const config *c, const scene *sc, hasher *hs) {
   P(DISPH_PARAM_AV_SWITCH, c->avswitch);
   P(DISPH_PARAM_TIMESTEPS, c->timesteps);
   P(DISPH_PARAM_TIMESTEP_LIMITER, c->limiter);
-  if (c->scheme == DISPH_SCHEME_GDISPH) P(DISPH_PARAM_ZETA, c->zeta);
+  if (disph_scheme_flags(c->scheme) & DISPH_SCHEME_FLAG_USES_ZETA) P(DISPH_PARAM_ZETA, c->zeta);
   P(DISPH_PARAM_GAMMA, 1.4);
   for (int d = 0; d < 3; d++) {
     P(DISPH_PARAM_BOX_MAX_X + d, sc->L);

@@ -920,7 +920,8 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
   trace("input of %zu bytes, wild %u", size, s->wild);
   call_set_param(s, DISPH_PARAM_NUM_THREADS, 1);
   call_set_param(s, DISPH_PARAM_DIM, 3 - b0 % 3);
-  call_set_param(s, DISPH_PARAM_SCHEME, (b1 % 4 + 1) % 4); /* 0 = DISPH, the default */
+  const unsigned ns = (unsigned)disph_scheme_count();
+  call_set_param(s, DISPH_PARAM_SCHEME, (b1 % ns + 1) % ns); /* 0 = DISPH, the default */
   call_set_param(s, DISPH_PARAM_KERNEL, b2 % 4);
   call_set_param(s, DISPH_PARAM_GRADH, !(b3 & 1));
   call_set_param(s, DISPH_PARAM_H_WEIGHT, !(b3 & 2));

@@ -427,7 +427,14 @@ typedef struct disph_coeffs {
   double A, B, C, D;
 } disph_coeffs;
 typedef struct disph_scheme_def {
-  const char *name;
+  const char *name;        /* disph_scheme_name */
+  const char *description; /* disph_scheme_description: one line, with the reference */
+  /* the exponent zeta of (P + P_REF)^zeta dV it fixes (0: none, or with
+   * uses_zeta DISPH_PARAM_ZETA's) */
+  double zeta;
+  int uses_zeta;
+  /* the fields disph_step integrates in time (terminated by -1) */
+  const int *evolved_fields;
   /* a preset: the formulation preset_of with parameter preset_param fixed
    * at preset_value (its hooks are preset_of's with that value; NULL, 0:
    * a formulation of its own) */

@@ -52,3 +52,54 @@ double disph_scheme_pressure(const disph_ctx *ctx, size_t k) {
   for (int i = 0; !(s && s->pressure) && i < (int)DISPH_NSCHEME; i++) s = TABLE[i];
   return s && s->pressure ? s->pressure(ctx, k) : 0.0; /* (none: P's fill) */
 }
+
+/* ---- the formulation queries of disph.h ------------------------------------ */
+DISPH_API int disph_scheme_count(void) { return (int)DISPH_NSCHEME; }
+
+DISPH_API int disph_scheme_flags(int scheme) {
+  const disph_scheme_def *s = disph_scheme_get(scheme);
+  if (!s) return -1;
+  /* P_REF enters every EOS evaluation that gives the derivatives (density.c) */
+  return (s->uses_eos ? DISPH_SCHEME_FLAG_TAKES_EOS : 0) |
+         (s->ideal_gas_only ? DISPH_SCHEME_FLAG_IDEAL_GAS_ONLY : 0) |
+         (s->kick_weight ? DISPH_SCHEME_FLAG_EVOLVED_WEIGHT : 0) |
+         (s->eos_derivs ? DISPH_SCHEME_FLAG_EOS_DERIVATIVES | DISPH_SCHEME_FLAG_USES_P_REF : 0) |
+         (s->uses_zeta ? DISPH_SCHEME_FLAG_USES_ZETA : 0);
+}
+
+/* the id of a formulation of the table */
+static int scheme_id(const disph_scheme_def *s) {
+  for (int i = 0; i < (int)DISPH_NSCHEME; i++)
+    if (TABLE[i] == s) return i;
+  return -1;
+}
+
+DISPH_API int disph_scheme_query(int scheme, int what, double *value) {
+  const disph_scheme_def *s = disph_scheme_get(scheme);
+  if (!s) return DISPH_ERR_PARAM;
+  double v;
+  switch (what) {
+  case DISPH_SCHEME_INFO_ZETA: v = s->zeta > 0 ? s->zeta : -1.0; break;
+  case DISPH_SCHEME_INFO_PRESET_OF: v = s->preset_of ? scheme_id(s->preset_of) : -1; break;
+  case DISPH_SCHEME_INFO_PRESET_PARAM: v = s->preset_of ? s->preset_param : -1; break;
+  case DISPH_SCHEME_INFO_PRESET_VALUE: v = s->preset_of ? s->preset_value : 0.0; break;
+  default: return DISPH_ERR_PARAM;
+  }
+  if (!value) return DISPH_ERR_INVALID_ARG;
+  *value = v;
+  return DISPH_OK;
+}
+
+DISPH_API int disph_scheme_evolved_fields(int scheme, int *fields, int max) {
+  const disph_scheme_def *s = disph_scheme_get(scheme);
+  if (!s) return -1;
+  int n = 0;
+  for (; s->evolved_fields[n] >= 0; n++)
+    if (fields && n < max) fields[n] = s->evolved_fields[n];
+  return n;
+}
+
+DISPH_API const char *disph_scheme_description(int scheme) {
+  const disph_scheme_def *s = disph_scheme_get(scheme);
+  return s ? s->description : NULL;
+}

@@ -58,8 +58,13 @@ static const int disph_ghost_force[] = {DISPH_FIELD_H, DISPH_FIELD_Q, DISPH_FIEL
                                         DISPH_FIELD_GRADH, DISPH_FIELD_GRADH_G,
                                         DISPH_FIELD_BALSARA, -1};
 
+static const int disph_evolved[] = {DISPH_FIELD_POS, DISPH_FIELD_VEL, DISPH_FIELD_U, -1};
+
 const disph_scheme_def disph_scheme_disph = {
     .name = "disph",
+    .description = "Density-independent SPH (Saitoh & Makino 2013)",
+    .zeta = 1.0,
+    .evolved_fields = disph_evolved,
     .ideal_gas_only = 1,
     .weights = disph_weights,
     .finalise_density = disph_finalise_density,

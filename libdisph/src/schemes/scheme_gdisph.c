@@ -158,8 +158,15 @@ static const int gdisph_ghost_force[] = {DISPH_FIELD_H, DISPH_FIELD_Q, DISPH_FIE
                                          DISPH_FIELD_P, DISPH_FIELD_CS, DISPH_FIELD_GRADH,
                                          DISPH_FIELD_GRADH_G, DISPH_FIELD_BALSARA, -1};
 
+static const int gdisph_evolved[] = {DISPH_FIELD_POS, DISPH_FIELD_VEL, DISPH_FIELD_U,
+                                     DISPH_FIELD_Z, -1};
+
 const disph_scheme_def disph_scheme_gdisph = {
     .name = "gdisph",
+    .description = "Generalised DISPH, y = sum Z W, Z = (P + P_REF)^zeta dV evolved "
+                   "(Saitoh & Makino 2013 sect. 3)",
+    .uses_zeta = 1,
+    .evolved_fields = gdisph_evolved,
     .weights = weighted_weights,
     .prepare = gdisph_prepare,
     .finalise_density = weighted_finalise_density,
@@ -178,6 +185,10 @@ const disph_scheme_def disph_scheme_gdisph = {
 
 const disph_scheme_def disph_scheme_disph_eos = {
     .name = "disph_eos",
+    .description = "DISPH for any EOS, Y = (P + P_REF) dV evolved (Hosono, Saitoh & Makino "
+                   "2013): GDISPH at zeta = 1",
+    .zeta = 1.0,
+    .evolved_fields = gdisph_evolved,
     .preset_of = &disph_scheme_gdisph,
     .preset_param = DISPH_PARAM_ZETA,
     .preset_value = 1.0,

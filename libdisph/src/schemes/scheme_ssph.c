@@ -35,8 +35,12 @@ static const int ssph_ghost_force[] = {DISPH_FIELD_H, DISPH_FIELD_RHO, DISPH_FIE
                                        DISPH_FIELD_GRADH, DISPH_FIELD_GRADH_G,
                                        DISPH_FIELD_BALSARA, -1};
 
+static const int ssph_evolved[] = {DISPH_FIELD_POS, DISPH_FIELD_VEL, DISPH_FIELD_U, -1};
+
 const disph_scheme_def disph_scheme_ssph = {
     .name = "ssph",
+    .description = "Standard density-energy SPH (Springel & Hernquist 2002; Price 2012)",
+    .evolved_fields = ssph_evolved,
     .weights = ssph_weights,
     .finalise_density = ssph_finalise_density,
     .uses_eos = 1,

@@ -3,7 +3,7 @@
  * A material is one row of ctx->mat_def: an EOS and its parameters; each
  * particle's DISPH_FIELD_MATERIAL selects its row.  The built-in EOS are one
  * file each (eos_ideal.c, eos_isothermal.c, eos_stiffened.c,
- * eos_tillotson.c), listed in EOS_TABLE below; a caller's EOS is a
+ * eos_tillotson.c), one row each of DISPH_EOS_BUILTINS below; a caller's EOS is a
  * disph_eos_fn evaluated in batches, once per material and pass.  The
  * density pass of a formulation that uses an EOS computes rho, then
  * disph_eos_apply() gives P, cs and (for the formulations with an evolved
@@ -18,9 +18,21 @@
 #include "core/disph_internal.h"
 #include "eos_def.h"
 
-/* The built-in EOS by DISPH_EOS_* id (DISPH_EOS_CALLBACK is the last id). */
-static const disph_eos_def *const EOS_TABLE[] = {&disph_eos_ideal, &disph_eos_isothermal,
-                                                 &disph_eos_stiffened, &disph_eos_tillotson};
+/* The built-in EOS, one row each: X(its enum disph_eos value, the
+ * disph_eos_def its eos_<name>.c defines), giving their declarations and
+ * EOS_TABLE by id (DISPH_EOS_CALLBACK is the last id).  Adding an EOS:
+ * docs/adding_a_formulation.md. */
+#define DISPH_EOS_BUILTINS(X)                   \
+  X(DISPH_EOS_IDEAL, disph_eos_ideal)           \
+  X(DISPH_EOS_ISOTHERMAL, disph_eos_isothermal) \
+  X(DISPH_EOS_STIFFENED, disph_eos_stiffened)   \
+  X(DISPH_EOS_TILLOTSON, disph_eos_tillotson)
+#define EOS_DECL(id, def) extern const disph_eos_def def;
+DISPH_EOS_BUILTINS(EOS_DECL)
+#undef EOS_DECL
+#define EOS_ENTRY(id, def) [id] = &def,
+static const disph_eos_def *const EOS_TABLE[] = {DISPH_EOS_BUILTINS(EOS_ENTRY)};
+#undef EOS_ENTRY
 enum { NBUILTIN = sizeof EOS_TABLE / sizeof EOS_TABLE[0], NEOS = NBUILTIN + 1 };
 DISPH_STATIC_ASSERT((int)NBUILTIN == (int)DISPH_EOS_CALLBACK, eos_table_matches_enum);
 

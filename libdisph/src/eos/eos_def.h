@@ -1,5 +1,5 @@
 /* eos_def.h -- one equation of state (internal): eos_<name>.c each define
- * one disph_eos_def, listed in eos.c's table. */
+ * one disph_eos_def, one row of eos.c's DISPH_EOS_BUILTINS. */
 #ifndef DISPH_EOS_DEF_H
 #define DISPH_EOS_DEF_H
 
@@ -18,8 +18,5 @@ typedef struct disph_eos_def {
    * exponents are exactly 1 */
   int log_derivs_one;
 } disph_eos_def;
-
-extern const disph_eos_def disph_eos_ideal, disph_eos_isothermal, disph_eos_stiffened,
-    disph_eos_tillotson;
 
 #endif

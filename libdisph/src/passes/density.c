@@ -431,6 +431,78 @@ static void dens_fini(void *user, void *tls) {
   disph_cand_free(&s->ob);
 }
 
+/* A particle whose h did not converge (nonphys: its constraint weight is
+ * negligible, why the reason): the first in the caller's order is the one
+ * reported, whatever the threads. */
+static void dens_fail(dpass *p, const scratch *sp, int k, int nonphys, const char *why, double wi,
+                      int it, double h) {
+  const disph_ctx *ctx = p->ctx;
+  const int maxit = p->maxit;
+  const double N = p->N;
+#pragma omp critical
+  {
+    const long ci = ctx->order[k];
+    if (p->bad < 0 || ci < p->bad) {
+      p->bad = ci;
+      p->bad_code = nonphys ? DISPH_ERR_NONPHYSICAL : DISPH_ERR_NOT_CONVERGED;
+      if (nonphys)
+        snprintf(p->bad_msg, sizeof p->bad_msg,
+                 "particle %ld %s: m u = %g (u = %g); a cold particle among hot ones "
+                 "(DISPH weights h by U = m u)",
+                 ci, why, wi, ctx->u[k]);
+      else {
+        /* name the cause where the list shows it: a particle alone, or on
+         * top of another one (no h can then reach N_ngb) */
+        int zeros = 0;
+        for (int m = 0; m < sp->nl; m++) zeros += sp->r[m] == 0.0;
+        const char *cause = sp->nl <= 1 ? "; it has no neighbour: a particle alone"
+                            : zeros >= 2 ? "; it coincides with another particle (r = 0)"
+                                         : "";
+        snprintf(p->bad_msg, sizeof p->bad_msg,
+                 "h[%ld] %s after %d iterations (h = %g, initial %g, ngb = %g)%s", ci, why,
+                 it > maxit ? maxit : it, h, ctx->h[k], N, cause);
+      }
+    }
+  }
+}
+
+/* div v and curl v of particle k from its list at the solved h (norm_i2h:
+ * the kernel norm times 1/(2h), dW/dr = norm i2h w'(s)), and for the
+ * Cullen & Dehnen switch the shear tr(S S^T) and R */
+static void dens_velocity(const dpass *p, scratch *sp, const disph_cand *cur, int k, double h,
+                          double norm_i2h) {
+  disph_ctx *ctx = p->ctx;
+  const dens_out *op = &p->o;
+  const int dim = p->dim, ktype = p->ktype;
+  double dc[4];
+  divcurl(ctx, sp, cur, (size_t)k, dc);
+  const double dv = dc[0], cx = dc[1], cy = dc[2], cz = dc[3];
+  const double iS = norm_i2h / op->S[k];
+  op->divv[k] = -dv * iS;
+  op->curlv[k] = sqrt(cx * cx + cy * cy + cz * cz) * iS;
+  if (p->cullen) {
+    double g[9];
+    velgrad(ctx, sp, cur, (size_t)k, g);
+    double tr = 0, s2 = 0;
+    for (int d = 0; d < dim; d++) tr += -g[4 * d] * iS;
+    for (int a2 = 0; a2 < dim; a2++)
+      for (int c2 = 0; c2 < dim; c2++) {
+        const double sab = -0.5 * (g[3 * a2 + c2] + g[3 * c2 + a2]) * iS -
+                           (a2 == c2 ? tr / (double)dim : 0.0);
+        s2 += sab * sab;
+      }
+    ctx->shear2[k] = s2;
+    /* R = sum sign(div v_j) m_j W / sum m_j W, div v of the last pass */
+    double xr, yr, xm, ym;
+    int cr;
+    for (int m = 0; m < sp->nl; m++) sp->w[m] = p->sgnm[cur->j[sp->ix[m]]];
+    sums(sp, ktype, dim, h, &xr, &yr, &cr);
+    for (int m = 0; m < sp->nl; m++) sp->w[m] = p->mw[cur->j[sp->ix[m]]];
+    sums(sp, ktype, dim, h, &xm, &ym, &cr);
+    ctx->Rdiv[k] = xm > 0 ? xr / xm : 0.0;
+  }
+}
+
 static int dens_leaf(void *user, void *tls, const disph_cand *lb, const disph_cell *lf, double Rl) {
   dpass *p = user;
   const disph_ctx *ctx = p->ctx;
@@ -530,31 +602,7 @@ static int dens_leaf(void *user, void *tls, const disph_cand *lb, const disph_ce
     if (fail) break;
     if (it > t->itmax) t->itmax = it;
     if (!ok) {
-#pragma omp critical
-      {
-        const long ci = ctx->order[k];
-        if (p->bad < 0 || ci < p->bad) {
-          p->bad = ci;
-          p->bad_code = nonphys ? DISPH_ERR_NONPHYSICAL : DISPH_ERR_NOT_CONVERGED;
-          if (nonphys)
-            snprintf(p->bad_msg, sizeof p->bad_msg,
-                     "particle %ld %s: m u = %g (u = %g); a cold particle among hot ones "
-                     "(DISPH weights h by U = m u)",
-                     ci, why, wi, ctx->u[k]);
-          else {
-            /* name the cause where the list shows it: a particle alone, or on
-             * top of another one (no h can then reach N_ngb) */
-            int zeros = 0;
-            for (int m = 0; m < sp->nl; m++) zeros += sp->r[m] == 0.0;
-            const char *cause = sp->nl <= 1 ? "; it has no neighbour: a particle alone"
-                                : zeros >= 2 ? "; it coincides with another particle (r = 0)"
-                                             : "";
-            snprintf(p->bad_msg, sizeof p->bad_msg,
-                     "h[%ld] %s after %d iterations (h = %g, initial %g, ngb = %g)%s", ci, why,
-                     it > maxit ? maxit : it, h, ctx->h[k], N, cause);
-          }
-        }
-      }
+      dens_fail(p, sp, k, nonphys, why, wi, it, h);
       continue;
     }
     const double i2h = 0.5 / h;
@@ -575,35 +623,7 @@ static int dens_leaf(void *user, void *tls, const disph_cand *lb, const disph_ce
     if (op->f) op->f[k] = gradh && !hnum ? (double)dim * X / Y : 1.0; /* absent: 1 */
     if (op->G) op->G[k] = G;                                          /* absent: 0 */
     op->nngb[k] = cnt;
-    if (p->divcurl) {
-      double dc[4];
-      divcurl(ctx, sp, cur, (size_t)k, dc);
-      const double dv = dc[0], cx = dc[1], cy = dc[2], cz = dc[3];
-      const double iS = norm * i2h / op->S[k]; /* dW/dr = norm i2h w'(s) */
-      op->divv[k] = -dv * iS;
-      op->curlv[k] = sqrt(cx * cx + cy * cy + cz * cz) * iS;
-      if (p->cullen) {
-        double g[9];
-        velgrad(ctx, sp, cur, (size_t)k, g);
-        double tr = 0, s2 = 0;
-        for (int d = 0; d < dim; d++) tr += -g[4 * d] * iS;
-        for (int a2 = 0; a2 < dim; a2++)
-          for (int c2 = 0; c2 < dim; c2++) {
-            const double sab = -0.5 * (g[3 * a2 + c2] + g[3 * c2 + a2]) * iS -
-                               (a2 == c2 ? tr / (double)dim : 0.0);
-            s2 += sab * sab;
-          }
-        ctx->shear2[k] = s2;
-        /* R = sum sign(div v_j) m_j W / sum m_j W, div v of the last pass */
-        double xr, yr, xm, ym;
-        int cr;
-        for (int m = 0; m < sp->nl; m++) sp->w[m] = p->sgnm[cur->j[sp->ix[m]]];
-        sums(sp, ktype, dim, h, &xr, &yr, &cr);
-        for (int m = 0; m < sp->nl; m++) sp->w[m] = p->mw[cur->j[sp->ix[m]]];
-        sums(sp, ktype, dim, h, &xm, &ym, &cr);
-        ctx->Rdiv[k] = xm > 0 ? xr / xm : 0.0;
-      }
-    }
+    if (p->divcurl) dens_velocity(p, sp, cur, k, h, norm * i2h);
   }
   return fail ? -1 : 0;
 }

@@ -233,7 +233,7 @@ DISPH_API int disph_set_field(disph_ctx *ctx, int field, size_t n, const double 
   if (field == DISPH_FIELD_ALPHA) disph_validate(ctx, DISPH_STALE_ALPHA);
   if (field == DISPH_FIELD_RHO || field == DISPH_FIELD_P) { /* P/rho of the ghosts */
     for (size_t k = 0; k < n; k++)
-      if (!ctx->active[k] && ctx->rho[k] > 0) ctx->prho[k] = disph_eos_prho(ctx, k);
+      if (!ctx->active[k] && ctx->rho[k] > 0) ctx->prho[k] = disph_eos_prho(ctx, k, disph_P(ctx, k));
   }
   if (field == DISPH_FIELD_POS) {
     rc = disph_cells_build(ctx);

@@ -213,9 +213,9 @@ int disph_eos_all_ideal(const disph_ctx *ctx);
  * particle from its rho and u; P floored at P_FLOOR (counted); with
  * positive_ref P + P_REF must stay > 0 (else DISPH_ERR_NONPHYSICAL). */
 int disph_eos_apply(disph_ctx *ctx, int derivs, int positive_ref);
-/* P / rho of particle k from its P and rho (the ideal gas: (g-1) u), for a
- * ghost whose density outputs the caller sets */
-double disph_eos_prho(const disph_ctx *ctx, size_t k);
+/* P / rho of particle k from its pressure P (disph_P) and rho (the ideal
+ * gas: (g-1) u), for a ghost whose density outputs the caller sets */
+double disph_eos_prho(const disph_ctx *ctx, size_t k, double P);
 
 /* context.c: allocation goes through these, so that the tests can make an
  * allocation fail (disph_test_alloc_fail_after(k, persist): the one after k
@@ -230,7 +230,7 @@ void *disph_malloc(size_t size);
  * caller never holds a slot across a call that takes the same slot. */
 enum { DISPH_WS_STEP = 0, DISPH_WS_PASS = 1 };
 void *disph_ws_take(disph_ctx *ctx, int slot, size_t bytes);
-/* integrators/global.c: the bytes disph_step takes of DISPH_WS_STEP in the current
+/* integrators/kdk.c: the bytes disph_step takes of DISPH_WS_STEP in the current
  * configuration (a pass that borrows the slot before a step takes as much,
  * so that the step reuses it instead of freeing it to the heap) */
 size_t disph_step_ws_bytes(const disph_ctx *ctx);
@@ -393,13 +393,15 @@ static inline double disph_courant_dt(const disph_ctx *ctx, size_t k) {
 }
 
 /* The pressure of particle k: the array where held (fields.h need EOSP);
- * absent (disph, whose density pass computes P = (gamma - 1) q from S = q),
- * that expression, as the pass computes it: while the density is valid
+ * absent (a formulation that takes no EOS, disph, whose density pass gives P
+ * from its outputs), the formulation's expression (its pressure hook,
+ * schemes/scheme.c), as the pass computes it: while the density is valid
  * gamma and the S of every particle the pass computed are those it used
  * (a change invalidates the density first).  An inactive particle, never
  * read by get_field, follows its current S (set_field of q). */
+double disph_scheme_pressure(const disph_ctx *ctx, size_t k);
 static inline double disph_P(const disph_ctx *ctx, size_t k) {
-  return ctx->P ? ctx->P[k] : (ctx->param[DISPH_PARAM_GAMMA] - 1.0) * ctx->S[k];
+  return ctx->P ? ctx->P[k] : disph_scheme_pressure(ctx, k);
 }
 
 /* What component c of particle k of a double array of fields.h (a, with nc
@@ -434,8 +436,9 @@ struct disph_scheme_def;
  * size, disph_step_ws_bytes, so that a step reuses the buffer); 0: the
  * caller restores h itself */
 int disph_density_run(disph_ctx *ctx, size_t restore_bytes);
-/* One density pass with the given formulation (a scheme's prepare hook may
- * run another formulation's pass, e.g. GDISPH's start from the SSPH volume). */
+/* One density pass with the given formulation (the pass a scheme's prepare
+ * hook is handed, e.g. for GDISPH's start from the SSPH volume). */
+typedef int (*disph_density_pass_fn)(disph_ctx *ctx, const struct disph_scheme_def *sch);
 int disph_density_pass(disph_ctx *ctx, const struct disph_scheme_def *sch);
 int disph_forces_run(disph_ctx *ctx);
 
@@ -472,12 +475,32 @@ typedef struct disph_coeffs {
   double A, B, C, D;
 } disph_coeffs;
 typedef struct disph_scheme_def {
-  const char *name;
+  const char *name;        /* disph_scheme_name */
+  const char *description; /* disph_scheme_description: one line, with the reference */
+  /* the exponent zeta of (P + P_REF)^zeta dV it fixes (0: none, or with
+   * uses_zeta DISPH_PARAM_ZETA's) */
+  double zeta;
+  int uses_zeta;
+  /* the fields disph_step integrates in time (terminated by -1) */
+  const int *evolved_fields;
+  /* a preset: the formulation preset_of with parameter preset_param fixed
+   * at preset_value (its hooks are preset_of's with that value; NULL, 0:
+   * a formulation of its own) */
+  const struct disph_scheme_def *preset_of;
+  int preset_param;
+  double preset_value;
+  /* every particle's material must be the ideal gas of DISPH_PARAM_GAMMA
+   * (checked before each density pass, with the materials being defined) */
+  int ideal_gas_only;
   /* weight w_j of the smoothed sum S_i = sum_j w_j W(r_ij, h_i) */
   void (*weights)(const disph_ctx *ctx, double *w);
-  /* before a density pass (NULL: nothing): e.g. initialise an evolved weight */
-  int (*prepare)(disph_ctx *ctx);
-  /* from S_i (and f_i): rho of particle k (and P, cs unless uses_eos) */
+  /* before a density pass, after the materials are checked (NULL:
+   * nothing): e.g. initialise an evolved weight, for which it may run a
+   * density pass of another formulation with `pass` (the schemes sit below
+   * the passes: the density pass hands itself to its formulation) */
+  int (*prepare)(disph_ctx *ctx, disph_density_pass_fn pass);
+  /* from S_i (and f_i): rho of particle k (and P where held, cs unless
+   * uses_eos) */
   void (*finalise_density)(disph_ctx *ctx, size_t k);
   /* P and cs come from the particles' EOS (eos.c) after finalise_density;
    * eos_derivs: also P/rho and the log-derivatives of P (+ P_REF > 0) */
@@ -485,12 +508,18 @@ typedef struct disph_scheme_def {
   /* force coefficients of particle k (a function of its state and density
    * outputs alone: called more than once per pass, it gives the same bits) */
   void (*force_coeffs)(const disph_ctx *ctx, size_t k, disph_coeffs *c);
-  /* force_coeffs gives B = m u and D = B f / S (f = 1 where absent):
-   * the pair loop then forms B and D of a neighbour from m, u, f and S with
-   * the same operations instead of reading a buffer of them (disph) */
-  int coeffs_mu;
+  /* Optional (NULL: none): B and D of a neighbour formed in the pair loop
+   * from two particle arrays a and b that this names, B_j = m_j a_j and
+   * D_j = B_j f_j / b_j (f_j with grad-h's f, absent = 1 otherwise), instead
+   * of read from a buffer that force_coeffs filled (16 bytes a particle
+   * less at the peak of a step).  force_coeffs must give B and D with
+   * exactly these operations (tests/c/test_schemes.c checks it). */
+  void (*pair_product)(const disph_ctx *ctx, const double **a, const double **b);
   /* the field Q (energy density q) of particle k is S_k times this */
   double (*q_per_S)(const disph_ctx *ctx, size_t k);
+  /* without uses_eos, the pressure of particle k from its density outputs:
+   * P is then not held (fields.h EOSP) but derived where read (disph_P) */
+  double (*pressure)(const disph_ctx *ctx, size_t k);
   /* Evolved weight (Z; NULL for schemes without one).  The force pass hands
    * each active particle its hydrodynamic du/dt (with grad W(h_i) alone
    * without grad-h, needs_vrate) to end_forces; disph_step asks weight_dt
@@ -506,9 +535,26 @@ typedef struct disph_scheme_def {
    * the force pass (terminated by -1). */
   const int *ghost_density_fields, *ghost_force_fields;
 } disph_scheme_def;
+/* The registry: one row per formulation, X(its enum disph_scheme value, the
+ * disph_scheme_def its schemes/scheme_*.c defines).  It gives the lookup
+ * (scheme.c), the declarations below and DISPH_NSCHEME (the range of
+ * DISPH_PARAM_SCHEME); the ids are 0 .. DISPH_NSCHEME - 1 (checked in
+ * scheme.c).  Adding a formulation: docs/adding_a_formulation.md. */
+#define DISPH_SCHEMES(X)                            \
+  X(DISPH_SCHEME_SSPH, disph_scheme_ssph)           \
+  X(DISPH_SCHEME_DISPH, disph_scheme_disph)         \
+  X(DISPH_SCHEME_GDISPH, disph_scheme_gdisph)       \
+  X(DISPH_SCHEME_DISPH_EOS, disph_scheme_disph_eos)
+#define DISPH_SCHEME_DECL(id, def) extern const disph_scheme_def def;
+DISPH_SCHEMES(DISPH_SCHEME_DECL)
+#undef DISPH_SCHEME_DECL
+#define DISPH_SCHEME_COUNT(id, def) +1
+enum { DISPH_NSCHEME = 0 DISPH_SCHEMES(DISPH_SCHEME_COUNT) };
+#undef DISPH_SCHEME_COUNT
+/* the formulation of an enum disph_scheme value, or NULL */
 const disph_scheme_def *disph_scheme_get(int scheme);
-extern const disph_scheme_def disph_scheme_ssph, disph_scheme_disph, disph_scheme_gdisph,
-    disph_scheme_disph_eos;
+/* 1 if Z must start again when DISPH_PARAM_SCHEME goes from `from` to `to` */
+int disph_scheme_restarts_weight(int from, int to);
 
 /* particles.c: the first active particle k (sorted order) with bad(ctx,
  * user, aux, k) != 0, or n; looked for in parallel over chunks of

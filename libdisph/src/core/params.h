@@ -17,10 +17,11 @@
  *            switched alpha starts again), PARTICLES (the compute calls
  *            refuse until disph_set_particles: the geometry is fixed there);
  *            0: nothing (coefficients the integrator reads when it steps)
- *   rule     NULL, or the name of a function of context.c,
+ *   rule     NULL, or the name of a function of api/params.c,
  *            unsigned rule(double old, double value, unsigned stale), giving
  *            the part of `stale` a change from old to value makes stale
- *            (SCHEME: Z only between DISPH_EOS and the others)
+ *            (SCHEME: Z only where the registry says the weight restarts,
+ *            disph_scheme_restarts_weight)
  */
 #ifndef DISPH_PARAMS_H
 #define DISPH_PARAMS_H
@@ -33,7 +34,7 @@
 /* clang-format off */
 #define DISPH_PARAMS(X)                                                                           \
   X(DISPH_PARAM_DIM, "dim", 3, 1, 3, 1, DISPH_STALE_GEOMETRY, NULL)                               \
-  X(DISPH_PARAM_SCHEME, "scheme", DISPH_SCHEME_DISPH, 0, 3, 1, DISPH_STALE_DF | DISPH_STALE_Z,     \
+  X(DISPH_PARAM_SCHEME, "scheme", DISPH_SCHEME_DISPH, 0, DISPH_NSCHEME - 1, 1, DISPH_STALE_DF | DISPH_STALE_Z,     \
     disph_param_rule_scheme)                                                                      \
   X(DISPH_PARAM_GRADH, "gradh", 1, 0, 1, 1, DISPH_STALE_DF, NULL)                                 \
   X(DISPH_PARAM_KERNEL, "kernel", DISPH_KERNEL_CUBIC, 0, 3, 1, DISPH_STALE_DF, NULL)              \

@@ -254,14 +254,14 @@ int disph_eos_all_ideal(const disph_ctx *ctx) {
   return 1;
 }
 
-double disph_eos_prho(const disph_ctx *ctx, size_t k) {
+double disph_eos_prho(const disph_ctx *ctx, size_t k, double P) {
   const disph_material *m = &ctx->mat_def[ctx->mat[k]];
   if (m->eos != DISPH_EOS_CALLBACK && EOS_TABLE[m->eos]->log_derivs_one &&
       ctx->param[DISPH_PARAM_P_REF] == 0) {
     const double g = m->live_gamma ? ctx->param[DISPH_PARAM_GAMMA] : m->par[0];
     return (g - 1.0) * ctx->u[k];
   }
-  return disph_P(ctx, k) / ctx->rho[k];
+  return P / ctx->rho[k];
 }
 
 /* Finish one state: floor, sound speed, P/rho and the log-derivatives. */

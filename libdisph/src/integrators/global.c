@@ -14,16 +14,6 @@
 
 #include "integrators/kdk.h"
 
-/* The doubles a particle of the step's work buffer (DISPH_WS_STEP): the
- * backup, the half-kicked state records and, with a viscosity switch, div v
- * at the start (caller order) and room for it in sorted order. */
-static size_t ws_doubles(const disph_ctx *ctx) {
-  const int sw = disph_ctx_ipar(ctx, DISPH_PARAM_AV_SWITCH) != DISPH_AV_SWITCH_NONE;
-  return disph_kdk_backup_doubles(ctx) + disph_kdk_state_doubles(ctx) + (sw ? 2 : 0);
-}
-size_t disph_step_ws_bytes(const disph_ctx *ctx) {
-  return ws_doubles(ctx) * ctx->n * sizeof(double);
-}
 
 /* the step: dt_max, or less where a moving particle asks for less */
 static int choose_dt(disph_kdk *kd, double dt_max, double *dt) {

@@ -8,6 +8,18 @@
 
 #include "integrators/kdk.h"
 
+/* The doubles a particle of the global step's work buffer (DISPH_WS_STEP,
+ * which global.c lays out): the
+ * backup, the half-kicked state records and, with a viscosity switch, div v
+ * at the start (caller order) and room for it in sorted order. */
+static size_t ws_doubles(const disph_ctx *ctx) {
+  const int sw = disph_ctx_ipar(ctx, DISPH_PARAM_AV_SWITCH) != DISPH_AV_SWITCH_NONE;
+  return disph_kdk_backup_doubles(ctx) + disph_kdk_state_doubles(ctx) + (sw ? 2 : 0);
+}
+size_t disph_step_ws_bytes(const disph_ctx *ctx) {
+  return ws_doubles(ctx) * ctx->n * sizeof(double);
+}
+
 /* Density and forces for the current state, unless they are current; with
  * an exchange function the ghosts are exchanged before each pass. */
 static int opening_passes(disph_ctx *ctx) {

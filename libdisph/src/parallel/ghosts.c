@@ -381,7 +381,7 @@ DISPH_API int disph_ghost_unpack(disph_ctx *ctx, int pass, size_t nidx, const si
       }
     }
     if (has_q) ctx->S[k] = q / sch->q_per_S(ctx, k);
-    if (has_rho && ctx->rho[k] > 0) ctx->prho[k] = disph_eos_prho(ctx, k);
+    if (has_rho && ctx->rho[k] > 0) ctx->prho[k] = disph_eos_prho(ctx, k, disph_P(ctx, k));
   }
   if (pass == DISPH_GHOST_DENSITY) {
     /* new positions: the cells are rebuilt by the step (inside an exchange)

@@ -8,7 +8,8 @@
  * used for both so that energy is conserved exactly).
  * The density reported and used by the viscosity is rho_i = q_i / u_i = m_i / dV_i.
  * Ideal gas only (every particle's material the ideal gas of DISPH_PARAM_GAMMA;
- * DISPH_EOS is the formulation for any EOS); no artificial conduction. */
+ * DISPH_EOS, GDISPH at zeta = 1, is the formulation for any EOS: scheme_gdisph.c);
+ * no artificial conduction. */
 #include <math.h>
 
 #include "core/disph_internal.h"
@@ -17,11 +18,14 @@ static void disph_weights(const disph_ctx *ctx, double *w) {
   for (size_t k = 0; k < ctx->n; k++) w[k] = ctx->mass[k] * ctx->u[k];
 }
 
-static int disph_prepare(disph_ctx *ctx) { return disph_eos_check(ctx, 1, "disph"); }
+/* P = (gamma - 1) q: not held (fields.h EOSP) but derived where read */
+static double disph_pressure(const disph_ctx *ctx, size_t k) {
+  return (ctx->param[DISPH_PARAM_GAMMA] - 1.0) * ctx->S[k];
+}
 
 static void disph_finalise_density(disph_ctx *ctx, size_t k) {
   const double g = ctx->param[DISPH_PARAM_GAMMA];
-  if (ctx->P) ctx->P[k] = (g - 1.0) * ctx->S[k]; /* absent: read as this (disph_P) */
+  if (ctx->P) ctx->P[k] = disph_pressure(ctx, k); /* held once written (set_field, ghosts) */
   ctx->rho[k] = ctx->S[k] / ctx->u[k];
   ctx->cs[k] = sqrt(g * (g - 1.0) * ctx->u[k]);
 }
@@ -33,7 +37,14 @@ static void disph_force_coeffs(const disph_ctx *ctx, size_t k, disph_coeffs *c) 
   c->A = gm1u * f / ctx->S[k];
   c->B = U;
   c->C = gm1u;
-  c->D = U * f / ctx->S[k]; /* coeffs_mu: the pair loop forms B and D so (forces.c) */
+  c->D = U * f / ctx->S[k]; /* the pair loop forms B and D so: disph_pair_product */
+}
+
+/* B = m u and D = B f / q formed by the pair loop from u and S (forces.c):
+ * force_coeffs' operations (f = 1 where absent, and U * 1.0 = U) */
+static void disph_pair_product(const disph_ctx *ctx, const double **a, const double **b) {
+  *a = ctx->u;
+  *b = ctx->S;
 }
 
 static double disph_q_per_S(const disph_ctx *ctx, size_t k) {
@@ -47,14 +58,20 @@ static const int disph_ghost_force[] = {DISPH_FIELD_H, DISPH_FIELD_Q, DISPH_FIEL
                                         DISPH_FIELD_GRADH, DISPH_FIELD_GRADH_G,
                                         DISPH_FIELD_BALSARA, -1};
 
+static const int disph_evolved[] = {DISPH_FIELD_POS, DISPH_FIELD_VEL, DISPH_FIELD_U, -1};
+
 const disph_scheme_def disph_scheme_disph = {
     .name = "disph",
+    .description = "Density-independent SPH (Saitoh & Makino 2013)",
+    .zeta = 1.0,
+    .evolved_fields = disph_evolved,
+    .ideal_gas_only = 1,
     .weights = disph_weights,
-    .prepare = disph_prepare,
     .finalise_density = disph_finalise_density,
     .force_coeffs = disph_force_coeffs,
-    .coeffs_mu = 1,
+    .pair_product = disph_pair_product,
     .q_per_S = disph_q_per_S,
+    .pressure = disph_pressure,
     .ghost_density_fields = disph_ghost_density,
     .ghost_force_fields = disph_ghost_force,
 };

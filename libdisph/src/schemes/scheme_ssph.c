@@ -13,8 +13,6 @@ static void ssph_weights(const disph_ctx *ctx, double *w) {
   for (size_t k = 0; k < ctx->n; k++) w[k] = ctx->mass[k];
 }
 
-static int ssph_prepare(disph_ctx *ctx) { return disph_eos_check(ctx, 0, "ssph"); }
-
 static void ssph_finalise_density(disph_ctx *ctx, size_t k) { ctx->rho[k] = ctx->S[k]; }
 
 static void ssph_force_coeffs(const disph_ctx *ctx, size_t k, disph_coeffs *c) {
@@ -37,10 +35,13 @@ static const int ssph_ghost_force[] = {DISPH_FIELD_H, DISPH_FIELD_RHO, DISPH_FIE
                                        DISPH_FIELD_GRADH, DISPH_FIELD_GRADH_G,
                                        DISPH_FIELD_BALSARA, -1};
 
+static const int ssph_evolved[] = {DISPH_FIELD_POS, DISPH_FIELD_VEL, DISPH_FIELD_U, -1};
+
 const disph_scheme_def disph_scheme_ssph = {
     .name = "ssph",
+    .description = "Standard density-energy SPH (Springel & Hernquist 2002; Price 2012)",
+    .evolved_fields = ssph_evolved,
     .weights = ssph_weights,
-    .prepare = ssph_prepare,
     .finalise_density = ssph_finalise_density,
     .uses_eos = 1,
     .force_coeffs = ssph_force_coeffs,

@@ -109,13 +109,19 @@ check-python: lib
 	@if [ -f python/pyproject.toml ]; then $(MAKE) --no-print-directory venv && \
 	  DISPH_LIBRARY=$(CURDIR)/$(BUILD)/libdisph.so $(VENV)/bin/python -m pytest -q tests/python; fi
 
-check: check-c check-fortran check-exports check-python
+check: check-c check-fortran check-exports check-layers check-python
+
+# The layering rule of docs/architecture.md (C: what each object file uses,
+# read with nm, and the includes; Python: every import), no circle, no C
+# function over 150 lines, no Python module over 800.
+check-layers: lib
+	$(PYTHON) tests/check_layers.py --obj $(BUILD)/obj
 
 # The fast tier, under two minutes: the C unit tests and the Python tests not
 # marked slow (@pytest.mark.slow, registered in tests/python/conftest.py: the
 # quick report, the 3D and KH physics runs, the CLI round trips, most example
 # scripts).  `make check` runs them all.
-check-fast: check-c lib
+check-fast: check-c check-layers
 	@if [ -f python/pyproject.toml ]; then $(MAKE) --no-print-directory venv && \
 	  DISPH_LIBRARY=$(CURDIR)/$(BUILD)/libdisph.so $(VENV)/bin/python -m pytest -q -m "not slow" tests/python; fi
 

@@ -345,31 +345,24 @@ def _check_static(rc, what):
 # What a formulation does
 # ---------------------------------------------------------------------------
 
-#: What the loaded library does not (yet) say about each scheme, by its
-#: library name.  ``zeta``: the fixed exponent of the pressure weight of the
-#: volume element (DISPH's zeta = 1), None where there is none (SSPH) or
-#: where DISPH_PARAM_ZETA sets it (``zeta_param``: GDISPH); ``description``:
-#: the scheme's text in a snapshot's /HydroScheme (None: its name);
-#: ``ideal_gas_equivalent``: the scheme this one reduces to for an ideal gas
-#: (DISPH_EOS: DISPH; the same equations, results equal to rounding).  disph_scheme_info (a later ABI query) will
-#: replace this table inside :func:`scheme_info`.
-_SCHEME_TABLE = {
-    "ssph": dict(evolved_fields=("pos", "vel", "u"), takes_eos=True, zeta=None, zeta_param=False,
-                 description="Standard density-energy SPH", ideal_gas_equivalent=None),
-    "disph": dict(evolved_fields=("pos", "vel", "u"), takes_eos=False, zeta=1.0, zeta_param=False,
-                  description="Density-independent SPH (Saitoh & Makino 2013)",
-                  ideal_gas_equivalent=None),
-    "gdisph": dict(evolved_fields=("pos", "vel", "u", "z"), takes_eos=True, zeta=None,
-                   zeta_param=True,
-                   description="Generalised DISPH, y = P^zeta (Saitoh & Makino 2013 sect. 3), "
-                               "Z evolved",
-                   ideal_gas_equivalent=None),
-    "disph_eos": dict(evolved_fields=("pos", "vel", "u", "z"), takes_eos=True, zeta=1.0,
-                      zeta_param=False, description=None, ideal_gas_equivalent="disph"),
-}
-# a scheme of a newer library that the table does not know yet
-_SCHEME_UNKNOWN = dict(evolved_fields=("pos", "vel", "u"), takes_eos=True, zeta=None,
-                       zeta_param=False, description=None, ideal_gas_equivalent=None)
+SCHEME_FLAGS = {_strip(n, "DISPH_SCHEME_FLAG_").lower(): v
+                for v, n in enum_values("disph_scheme_flag").items()}
+_SCHEME_INFO = {_strip(n, "DISPH_SCHEME_INFO_").lower(): v
+                for v, n in enum_values("disph_scheme_info").items()}
+
+
+def _scheme_query(sid, what):
+    out = ffi.new("double *")
+    _check_static(lib.disph_scheme_query(sid, _SCHEME_INFO[what], out),
+                  "disph_scheme_query(%d, %s)" % (sid, what))
+    return out[0]
+
+
+def _scheme_evolved(sid):
+    n = int(lib.disph_scheme_evolved_fields(sid, ffi.NULL, 0))
+    buf = ffi.new("int[]", max(n, 1))
+    lib.disph_scheme_evolved_fields(sid, buf, n)
+    return [FIELD_NAMES[buf[i]] for i in range(n)]
 
 
 def scheme_info(scheme):
@@ -386,18 +379,49 @@ def scheme_info(scheme):
     * ``zeta``: the fixed exponent of its pressure weight (1.0 for DISPH and
       DISPH_EOS), None for none (SSPH) or a parameter-set one;
       ``zeta_param``: DISPH_PARAM_ZETA sets it (GDISPH);
-    * ``description``: its text in a snapshot header (None: the name);
-    * ``ideal_gas_equivalent``: the scheme it reduces to for an ideal gas
-      (the same equations, results equal to rounding), or None.
+    * ``description``: one line naming it and its reference
+      (disph_scheme_description; a snapshot's /HydroScheme text);
+    * ``flags``: the names of its disph_scheme_flags bits (``takes_eos``,
+      ``ideal_gas_only``, ``evolved_weight``, ``eos_derivatives``,
+      ``uses_zeta``, ``uses_p_ref``);
+    * ``preset_of``, ``preset_param``, ``preset_value``: the formulation it
+      is a parameter preset of, the parameter and the value it fixes
+      (DISPH_EOS: GDISPH at zeta = 1), or None;
+    * ``ideal_gas_equivalent``: the ideal-gas-only scheme with the same fixed
+      zeta (DISPH_EOS: DISPH; the same equations for an ideal gas, results
+      equal to rounding), or None.
+
+    Every answer comes from the library's own queries (disph_scheme_flags,
+    _query, _evolved_fields, _description, _ghost_fields).
 
     This is the one function through which the Python side decides anything
     by formulation."""
     sid = scheme_id(scheme)
     name = cstr(lib.disph_scheme_name(sid))
-    t = _SCHEME_TABLE.get(name, _SCHEME_UNKNOWN)
-    out = {"name": name, "id": sid}
-    for k, v in t.items():
-        out[k] = list(v) if isinstance(v, tuple) else v
+    bits = int(lib.disph_scheme_flags(sid))
+    flags = {f for f, b in SCHEME_FLAGS.items() if bits & b}
+    zeta = _scheme_query(sid, "zeta")
+    preset_of = int(_scheme_query(sid, "preset_of"))
+    out = {
+        "name": name, "id": sid,
+        "flags": sorted(flags),
+        "evolved_fields": _scheme_evolved(sid),
+        "takes_eos": "takes_eos" in flags,
+        "zeta": zeta if zeta > 0 else None,
+        "zeta_param": "uses_zeta" in flags,
+        "description": cstr(lib.disph_scheme_description(sid)),
+        "preset_of": cstr(lib.disph_scheme_name(preset_of)) if preset_of >= 0 else None,
+        "preset_param": (param_name(int(_scheme_query(sid, "preset_param")))
+                         if preset_of >= 0 else None),
+        "preset_value": _scheme_query(sid, "preset_value") if preset_of >= 0 else None,
+    }
+    # the ideal-gas formulation with the same fixed zeta (DISPH_EOS: DISPH)
+    out["ideal_gas_equivalent"] = None
+    if out["takes_eos"] and out["zeta"] is not None:
+        for other in range(int(lib.disph_scheme_count())):
+            if other != sid and int(lib.disph_scheme_flags(other)) & SCHEME_FLAGS["ideal_gas_only"] \
+                    and _scheme_query(other, "zeta") == out["zeta"]:
+                out["ideal_gas_equivalent"] = cstr(lib.disph_scheme_name(other))
     out["ghost_fields_density"] = list(scheme_ghost_fields(sid, "density"))
     out["ghost_fields_force"] = list(scheme_ghost_fields(sid, "forces"))
     return out

@@ -86,7 +86,7 @@ def test_every_cdef_function_is_reached_at_run_time(lattice2d, monkeypatch):
     assert ctx.last_error() != ""
     # materials and equations of state
     disph.eos_info("tillotson"), disph.tillotson_params("iron")
-    disph.scheme_ghost_fields("gdisph", "density")
+    disph.scheme_ghost_fields("gdisph", "density"), disph.scheme_info("disph_eos")
     ctx.set_material(1, "granite")
     assert ctx.material(1)[0] == "tillotson"
     ctx.eos(1, [2680.0], [1e6])

@@ -9,6 +9,7 @@ import time
 import numpy as np
 
 from .. import errors as _err
+from ..core import scheme_info
 from ..simulation import advance
 from .case import all_cases
 from .csvio import write_csv, write_json
@@ -250,12 +251,19 @@ def run_suite(quick=False, out="stability", cases=None, forms=None, threads=1, p
     return records
 
 
+def _lowers_zeta(scheme):
+    """The zeta < 1 rescue is for the ideal-gas formulation fixed at zeta = 1
+    (DISPH): it reruns the case with GDISPH's lower zeta."""
+    info = scheme_info(scheme)
+    return info["zeta"] == 1.0 and "ideal_gas_only" in info["flags"]
+
+
 def _rescues_for(form, settings):
     out = []
     for what, extra in RESCUES:
         if "gradh" in extra and form.gradh:
             continue
-        if "scheme" in extra and form.scheme != "disph":
+        if "scheme" in extra and not _lowers_zeta(form.scheme):
             continue
         if "av_switch" in extra and settings.get("av_switch"):
             continue

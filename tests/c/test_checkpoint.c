@@ -42,15 +42,6 @@ static disph_ctx *setup(int scheme, int materials) {
   return c;
 }
 
-static int same_field(disph_ctx *a, disph_ctx *b, int f) {
-  const size_t m = (size_t)N * (size_t)disph_field_components(f);
-  double *x = malloc(m * sizeof *x), *y = malloc(m * sizeof *y);
-  const int ra = disph_get_field(a, f, N, x), rb = disph_get_field(b, f, N, y);
-  const int same = ra == DISPH_OK && rb == DISPH_OK && memcmp(x, y, m * sizeof *x) == 0;
-  free(x), free(y);
-  return same;
-}
-
 static void run_case(int scheme, int materials) {
   disph_ctx *a = setup(scheme, materials);
   int rc = 0;
@@ -69,7 +60,7 @@ static void run_case(int scheme, int materials) {
                          DISPH_FIELD_RHO};
   for (int f = 0; f < 9; f++) {
     if (fields[f] == DISPH_FIELD_Z && scheme == DISPH_SCHEME_SSPH) continue;
-    CHECK(same_field(a, b, fields[f]), "%s/%d: %s differs after the restart",
+    CHECK(tu_same_field(a, b, N, fields[f]), "%s/%d: %s differs after the restart",
           disph_scheme_name(scheme), materials, disph_field_name(fields[f]));
   }
   double ta, tb, sa, sb;

@@ -153,16 +153,6 @@ static void test_param_invalidation(void) {
   }
 }
 
-/* 1 if field f reads the same, bit for bit, from a and b */
-static int same_field(disph_ctx *a, disph_ctx *b, int f) {
-  const size_t m = (size_t)N * (size_t)disph_field_components(f);
-  double *x = malloc(m * sizeof *x), *y = malloc(m * sizeof *y);
-  const int ra = disph_get_field(a, f, N, x), rb = disph_get_field(b, f, N, y);
-  const int same = ra == DISPH_OK && rb == DISPH_OK && memcmp(x, y, m * sizeof *x) == 0;
-  free(x), free(y);
-  return same;
-}
-
 /* What the table leaves current after a change is what a context set up
  * with the new value computes: a parameter the results depend on cannot be
  * marked as leaving them current. */
@@ -186,10 +176,10 @@ static void test_param_kept_results(void) {
     disph_ctx_set_param(a, id, v);
     disph_ctx *b = current_ctx_with(DISPH_SCHEME_GDISPH, id, v);
     for (size_t k = 0; k < sizeof dens / sizeof dens[0]; k++)
-      CHECK(same_field(a, b, dens[k]), "%s %g -> %g keeps the density pass, but %s differs",
+      CHECK(tu_same_field(a, b, N, dens[k]), "%s %g -> %g keeps the density pass, but %s differs",
             disph_param_name(id), cur, v, disph_field_name(dens[k]));
     for (size_t k = 0; k < sizeof force / sizeof force[0] && !(bits & DISPH_STALE_FORCES); k++)
-      CHECK(same_field(a, b, force[k]), "%s %g -> %g keeps the force pass, but %s differs",
+      CHECK(tu_same_field(a, b, N, force[k]), "%s %g -> %g keeps the force pass, but %s differs",
             disph_param_name(id), cur, v, disph_field_name(force[k]));
     disph_ctx_free(a);
     disph_ctx_free(b);

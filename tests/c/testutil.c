@@ -269,3 +269,12 @@ void tu_wavy_lattice(int side, double *pos, double *vel, double *m, double *u, d
     h[i] = 1.3 / side;
   }
 }
+
+int tu_same_field(disph_ctx *a, disph_ctx *b, size_t n, int f) {
+  const size_t m = n * (size_t)disph_field_components(f);
+  double *x = malloc(m * sizeof *x), *y = malloc(m * sizeof *y);
+  const int ra = disph_get_field(a, f, n, x), rb = disph_get_field(b, f, n, y);
+  const int same = x && y && ra == DISPH_OK && rb == DISPH_OK && memcmp(x, y, m * sizeof *x) == 0;
+  free(x), free(y);
+  return same;
+}

@@ -57,6 +57,10 @@ typedef struct tu_cmp {
 tu_cmp tu_compare(disph_ctx *ctx, const bf_params *p, const tu_set *s, double h_tol);
 void tu_cmp_print(const char *label, const tu_cmp *c);
 
+/* 1 if field f of the n particles reads without error and the same, bit
+ * for bit, from contexts a and b. */
+int tu_same_field(disph_ctx *a, disph_ctx *b, size_t n, int f);
+
 /* Mean inter-particle spacing of n particles in the box volume of p. */
 double tu_spacing(const bf_params *p, size_t n);
 

@@ -166,26 +166,26 @@ static const int gdisph_ghost_force[] = {DISPH_FIELD_H, DISPH_FIELD_Q, DISPH_FIE
 static const int gdisph_evolved[] = {DISPH_FIELD_POS, DISPH_FIELD_VEL, DISPH_FIELD_U,
                                      DISPH_FIELD_Z, -1};
 
+/* What GDISPH and its preset DISPH_EOS share: every hook but the ones that
+ * read zeta (prepare, weight_dt, kick_weight), the evolved fields and the
+ * ghosts' fields. */
+#define WEIGHTED_HOOKS                                                                   \
+  .evolved_fields = gdisph_evolved, .weights = weighted_weights,                        \
+  .finalise_density = weighted_finalise_density, .uses_eos = 1, .eos_derivs = 1,        \
+  .force_coeffs = weighted_force_coeffs, .q_per_S = weighted_q_per_S, .needs_vrate = 1, \
+  .end_forces = weighted_end_forces, .ghost_density_fields = gdisph_ghost_density,      \
+  .ghost_force_fields = gdisph_ghost_force
+
 const disph_scheme_def disph_scheme_gdisph = {
     .name = "gdisph",
     .description = "Generalised DISPH, y = sum Z W, Z = (P + P_REF)^zeta dV evolved "
                    "(Saitoh & Makino 2013 sect. 3)",
     .uses_zeta = 1,
-    .evolved_fields = gdisph_evolved,
-    .weights = weighted_weights,
+    WEIGHTED_HOOKS,
     .prepare = gdisph_prepare,
-    .finalise_density = weighted_finalise_density,
-    .uses_eos = 1,
-    .eos_derivs = 1,
-    .force_coeffs = weighted_force_coeffs,
-    .q_per_S = weighted_q_per_S,
-    .needs_vrate = 1,
-    .end_forces = weighted_end_forces,
     .weight_dt = gdisph_weight_dt,
     .weight_dt_name = "GDISPH volume C_ENERGY/|dlnV/dt|",
     .kick_weight = gdisph_kick,
-    .ghost_density_fields = gdisph_ghost_density,
-    .ghost_force_fields = gdisph_ghost_force,
 };
 
 const disph_scheme_def disph_scheme_disph_eos = {
@@ -193,22 +193,12 @@ const disph_scheme_def disph_scheme_disph_eos = {
     .description = "DISPH for any EOS, Y = (P + P_REF) dV evolved (Hosono, Saitoh & Makino "
                    "2013): GDISPH at zeta = 1",
     .zeta = 1.0,
-    .evolved_fields = gdisph_evolved,
     .preset_of = &disph_scheme_gdisph,
     .preset_param = DISPH_PARAM_ZETA,
     .preset_value = 1.0,
-    .weights = weighted_weights,
+    WEIGHTED_HOOKS,
     .prepare = deos_prepare,
-    .finalise_density = weighted_finalise_density,
-    .uses_eos = 1,
-    .eos_derivs = 1,
-    .force_coeffs = weighted_force_coeffs,
-    .q_per_S = weighted_q_per_S,
-    .needs_vrate = 1,
-    .end_forces = weighted_end_forces,
     .weight_dt = deos_weight_dt,
     .weight_dt_name = "DISPH_EOS volume C_ENERGY/|(1 - ev) dlnV/dt|",
     .kick_weight = deos_kick,
-    .ghost_density_fields = gdisph_ghost_density,
-    .ghost_force_fields = gdisph_ghost_force,
 };

@@ -87,8 +87,8 @@ def eos_param_names(eos):
 
 
 #: parameter names of each built-in EOS, in the order the C library takes them
-EOS_PARAMS = {_name: eos_param_names(_v) for _name, _v in EOS_IDS.items()
-              if eos_param_names(_v)}
+EOS_PARAMS = {_name: _p for _name, _p in ((n, eos_param_names(v)) for n, v in EOS_IDS.items())
+              if _p}
 TILLOTSON_MATERIALS = {}
 for _v, _n in sorted(enum_values("disph_tillotson_material").items()):
     TILLOTSON_MATERIALS[_strip(_n, "DISPH_TILLOTSON_")] = _v

@@ -219,15 +219,25 @@ def fields_from_context(ctx, include_outputs=True):
     return out
 
 
-def _weight_exponents(scheme, zeta):
+def _z_exponents(scheme, params):
+    """(M, L, t) of the evolved weight Z = (P + P_ref)^zeta dV: P^zeta L^3 =
+    M^zeta L^(3 - zeta) t^(-2 zeta), with the zeta the formulation fixes
+    (DISPH_EOS: 1) or else the run's DISPH_PARAM_ZETA."""
+    from .core import scheme_info
+
+    zeta = scheme_info(scheme)["zeta"] or float(params.get("zeta", 1.0))
+    return (zeta, 3.0 - zeta, -2.0 * zeta)
+
+
+def _weight_exponents(scheme, params):
     """(M, L, t) of the formulation's weight w, the units of grad-h's G_i:
-    Z = (P + P_ref)^zeta dV where a weight is evolved; else U = m u for the
-    ideal-gas-only DISPH and m for SSPH."""
+    Z where a weight is evolved; else U = m u for the ideal-gas-only DISPH
+    and m for SSPH."""
     from .core import scheme_info
 
     info = scheme_info(scheme)
     if "z" in info["evolved_fields"]:
-        return (zeta, 3.0 - zeta, -2.0 * zeta)
+        return _z_exponents(scheme, params)
     return (1.0, 0.0, 0.0) if info["takes_eos"] else (1.0, 2.0, -2.0)
 
 
@@ -346,11 +356,10 @@ def write_snapshot(path, fields, *, time, dim, box, periodic, scheme, kernel, pa
                 if name not in SWIFT_FIELDS:
                     raise KeyError("unknown snapshot field %r" % name)
                 dname, exps, desc = SWIFT_FIELDS[name]
-                if name == "z":  # P^zeta L^3 = M^zeta L^(3 - zeta) t^(-2 zeta)
-                    zeta = float(params.get("zeta", 1.0))
-                    exps = (zeta, 3.0 - zeta, -2.0 * zeta)
+                if name == "z":
+                    exps = _z_exponents(scheme, params)
                 elif exps is None:
-                    exps = _weight_exponents(scheme, float(params.get("zeta", 1.0)))
+                    exps = _weight_exponents(scheme, params)
                 if name == "pos":
                     arr = shifted
                     desc = desc + " in [0, BoxSize): libdisph's positions minus the box's lower corner"

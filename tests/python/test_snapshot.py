@@ -325,3 +325,16 @@ def test_every_output_field_of_the_library_reaches_a_snapshot(tmp_path):
     s = snapshot.read_snapshot(path)
     for name in outputs:
         assert np.array_equal(s[name], ctx.get(name)), name
+
+
+def test_disph_eos_weight_has_the_units_of_its_fixed_zeta(tmp_path):
+    """DISPH_EOS evolves Y = (P + P_ref) dV (zeta fixed at 1): its DisphZ
+    (and grad-h's G, in the units of that weight) carry M L^2 t^-2 whatever
+    DISPH_PARAM_ZETA (0.1 by default, read by GDISPH only) holds."""
+    sim = _run_small(tmp_path, scheme="disph_eos")
+    assert sim.ctx.get_param("zeta") != 1.0
+    path = sim.write_snapshot(str(tmp_path / "deos.hdf5"))
+    with h5py.File(path, "r") as f:
+        for name in ("DisphZ", "GradhPairTerms"):
+            exps = f["PartType0/" + name].attrs["Disph dimension exponents (M, L, t)"]
+            assert list(exps) == [1.0, 2.0, -2.0], name
